@@ -342,7 +342,10 @@ def main():
     ap.add_argument("--no-sim", action="store_true")
     ap.add_argument("--sim-repeats", type=int, help="paired simulator repetitions (quick 2, full 3)")
     ap.add_argument("--out", default=os.path.join(HERE, "out", "results.json"))
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the instances already in --out and run only the missing parts")
     a = ap.parse_args()
+    a.python = os.path.abspath(a.python) if os.sep in a.python else a.python
     mode = "full" if a.full else "quick"
     repeats = a.repeats or (5 if mode == "full" else 3)
     timeout = a.timeout or (900.0 if mode == "full" else 90.0)
@@ -361,6 +364,12 @@ def main():
                "versions": versions(a.python), "command": " ".join(sys.argv),
                "spawn": spawn_baseline(a.python), "instances": [], "skipped": []}
     os.makedirs(os.path.dirname(a.out), exist_ok=True)
+    if a.resume and os.path.exists(a.out):
+        with open(a.out) as f:
+            old = json.load(f)
+        done = {i["name"] for i in old["instances"]}
+        insts = [i for i in insts if i["name"] not in done]
+        results = {**old, "resumed": results["command"]}
     dead = {}  # (family, tool) -> reason: larger instances of the family are skipped
     for inst in insts:
         print(f"{inst['name']}", flush=True)
@@ -440,6 +449,8 @@ def main():
         print(f"probe {inst['name']}: " + ", ".join(
             f"{t} {v['solver_s']:.4f} s" for t, v in probe[-1]["summary"].items()), flush=True)
     results["probe_ldl"] = probe
+    with open(a.out, "w") as f:
+        json.dump(results, f, indent=1, sort_keys=True)
 
     if not a.no_sim and a.gms_bench:
         print("simulator", flush=True)

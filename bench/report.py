@@ -269,7 +269,7 @@ def main():
     sp = res.get("spawn", {})
     w(f"- Process spawn cost here (median): `/bin/true` {fmt_t(sp.get('bin_true_s'))}; an empty Python "
       f"{fmt_t(sp.get('python_empty_s'))}; Python importing cvxpy and clarabel {fmt_t(sp.get('python_import_cvxpy_s'))} "
-      "(excluded from the Python peers' times, included in nothing).\n")
+      "(excluded from the Python peers' times).\n")
     w("## What is measured\n")
     w("- **total**: for `lmi`, the whole `lmi solve SPEC --data … --json OUT` process, spawn to exit "
       "(parse, elaborate, compile, solve, verify, controller recovery, report). For the Python peers, the "
