@@ -27,6 +27,13 @@ use crate::conic::Cone;
 pub const CONIC_FORMAT: &str = "lmi-conic/1";
 
 /// Formats a number by the rule in the module documentation.
+///
+/// Deliberately not `lmi_dsl::affine::fmt_num` (diagnostics and `--emit ir`): that one
+/// prints 10 significant digits, in fixed notation for exponents `-4..=9`, and lets a
+/// rounded value look like an integer (`SQRT_2` → `1.414213562`, `1.5e-5` → `1.5e-5`,
+/// `1.99999999999` → `2`), where this one prints 7 digits, fixed for `-5..=6`, and
+/// keeps a rounded `4.9999995` (`5.000000`) distinct from an exact `5`. Every
+/// `lmi-conic/1` snapshot and solve report depends on this rule.
 pub fn fmt_num(x: f64) -> String {
     if x.is_nan() {
         return "NaN".into();
