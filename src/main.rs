@@ -288,7 +288,15 @@ fn cmd_solve(a: &SolveArgs) -> ExitCode {
     let conflict = (run.outcome.status().class() == lmi_solver::solve::StatusClass::Infeasible
         && !a.no_explain)
         .then(|| lmi::explain::conflict(problem, &run.settings));
-    if !a.quiet {
+    // With `--json -` stdout carries the JSON alone; the readable report goes to stderr.
+    let json_on_stdout = a.json.as_deref() == Some("-");
+    if !a.quiet && json_on_stdout {
+        eprint!("{}", lmi_solver::report_text(problem, &run.outcome));
+        eprint!("{}", lmi::controller::report_text(&run.controllers));
+        if let Some(c) = &conflict {
+            eprint!("{}", lmi::explain::report_text(c));
+        }
+    } else if !a.quiet {
         print!("{}", lmi_solver::report_text(problem, &run.outcome));
         print!("{}", lmi::controller::report_text(&run.controllers));
         if let Some(c) = &conflict {

@@ -225,12 +225,6 @@ pub const OPTIONS: &[OptionSpec] = &[
         default: "0",
         doc: "after an optimal solve, re-solve within this relative distance of the optimum maximising the margins (0: off)",
     },
-    OptionSpec {
-        name: "equalities",
-        kind: OptionKind::Word(&["keep", "eliminate"]),
-        default: "keep",
-        doc: "keep equality constraints for the solver, or eliminate them exactly through a nullspace basis",
-    },
 ];
 
 pub fn option(name: &str) -> Option<&'static OptionSpec> {

@@ -19,10 +19,13 @@ pub mod lapack;
 pub mod compile;
 pub mod conic;
 pub mod export;
+pub mod proof;
 pub mod reduce;
 pub mod report;
 pub mod retrieve;
+pub mod scale;
 pub mod solve;
+pub mod strategy;
 pub mod svec;
 pub mod synthesis;
 pub mod systems;
@@ -64,6 +67,8 @@ pub struct Outcome {
     pub verification: Option<Verification>,
     /// The check of the solver's infeasibility/unboundedness certificate, if any.
     pub certificate_check: Option<verify::CertificateCheck>,
+    /// The scaling passes, fallbacks and centring that produced `raw`.
+    pub strategy: strategy::Strategy,
     pub timings: Timings,
 }
 
@@ -96,33 +101,23 @@ impl std::fmt::Display for RunError {
 
 impl std::error::Error for RunError {}
 
-/// compile → solve → retrieve → verify, with timings per stage.
+/// compile → solve → retrieve → verify (by [`strategy`]: scaling passes, fallback,
+/// centring), with timings per stage summed over the attempts.
 pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, RunError> {
     let t = Instant::now();
     let compiled = compile(problem, settings).map_err(RunError::Compile)?;
     let compile_s = t.elapsed().as_secs_f64();
 
-    let t = Instant::now();
-    let raw = solve(&compiled.conic, settings).map_err(RunError::Solve)?;
-    let solve_s = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let solution = raw
-        .status
-        .has_primal_point()
-        .then(|| retrieve(problem, &compiled, &raw));
-    let retrieve_s = t.elapsed().as_secs_f64();
-
-    let t = Instant::now();
-    let verification = solution.as_ref().map(|s| {
-        let reported = problem
-            .objective
-            .as_ref()
-            .map(|_| compiled.conic.obj_sign * raw.obj_primal + compiled.conic.obj_const);
-        verify(problem, &s.x, settings, reported)
-    });
-    let certificate_check = verify::check_certificate(&compiled, &raw);
-    let verify_s = t.elapsed().as_secs_f64();
+    let chosen =
+        strategy::solve_with_strategy(problem, &compiled, settings).map_err(RunError::Solve)?;
+    let strategy::Chosen {
+        raw,
+        solution,
+        verification,
+        certificate_check,
+        strategy,
+        times: [solve_s, retrieve_s, verify_s],
+    } = chosen;
 
     Ok(Outcome {
         compiled,
@@ -130,6 +125,7 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
         solution,
         verification,
         certificate_check,
+        strategy,
         timings: Timings {
             compile_s,
             solve_s,

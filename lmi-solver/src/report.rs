@@ -14,6 +14,10 @@
 //!                                // least within tolerance) and the objective agrees
 //!   "objective": number | null,  // user sense, incl. constant; null: no objective
 //!                                // or no primal point
+//!   "optimality_gap": number | null, // relative primal-dual gap incl. the dual
+//!                                // residual, in original units (of the optimum
+//!                                // before centring); null: no objective/point
+//!   "optimal": bool | null,      // optimality_gap <= verify::OPTIMALITY_REL_TOL
 //!   "variables": { name: number (scalar) | [[number, ...], ...] (rows) },
 //!                                // sorted by name; {} when there is no primal point
 //!   "constraints": [ {           // the ORIGINAL constraints, in source order
@@ -37,6 +41,20 @@
 //!                                                          // |x|_inf < radius
 //!                                       "needs_margin": bool } },
 //!   "timings": { "compile_s", "solve_s", "retrieve_s", "verify_s": number },
+//!                                // summed over all solver attempts
+//!   "strategy": { "scaling": "auto" | "none",
+//!                 "attempts": [ { "pass": "data" | "solution" | "unscaled",
+//!                                 "relaxed": bool,   // gap tolerances x100
+//!                                 "status_raw": string, "iterations": int,
+//!                                 "solve_time_s": number, "verified": bool,
+//!                                 "certificate_valid": bool | null,
+//!                                 "optimality_gap": number | null, // see
+//!                                     // verify::check_optimality (original units)
+//!                                 "a_ratio": number } ],  // max|A|/min|A| seen
+//!                 "chosen": int,     // index of the reported attempt
+//!                 "centring": null | { "tau", "optimum", "objective",
+//!                                      "margin_gain": number | null,
+//!                                      "adopted": bool, "skipped": string | null } },
 //!   "notes": [string]
 //! }
 //! ```
@@ -201,6 +219,25 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             })
             .unwrap_or_default();
         let _ = writeln!(out, "objective: {sense} {}{check}", fmt_num(val));
+        if let Some(o) = &outcome.strategy.chosen().optimality {
+            let _ = writeln!(
+                out,
+                "optimality: relative gap {} in original units (primal {}, projected dual {}; tolerance {}): {}",
+                fmt_num(o.rel_gap),
+                fmt_num(
+                    outcome.compiled.conic.obj_sign * o.primal + outcome.compiled.conic.obj_const
+                ),
+                fmt_num(
+                    outcome.compiled.conic.obj_sign * o.dual + outcome.compiled.conic.obj_const
+                ),
+                fmt_num(crate::verify::OPTIMALITY_REL_TOL),
+                if o.ok {
+                    "optimal to tolerance"
+                } else {
+                    "NOT shown optimal to tolerance"
+                }
+            );
+        }
     }
     match raw.certificate {
         Some(Certificate::PrimalInfeasible { b_dot_z }) => {
@@ -315,6 +352,14 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
         ms(t.retrieve_s),
         ms(t.verify_s)
     );
+    let _ = writeln!(
+        out,
+        "solver strategy (scaling = {}):",
+        outcome.strategy.mode.as_str()
+    );
+    for l in outcome.strategy.lines() {
+        let _ = writeln!(out, "  {l}");
+    }
     if !outcome.compiled.notes.is_empty() {
         let _ = writeln!(out, "notes:");
         for n in &outcome.compiled.notes {
@@ -331,11 +376,45 @@ struct JsonReport<'a> {
     status: &'static str,
     verified: bool,
     objective: Option<f64>,
+    optimality_gap: Option<f64>,
+    optimal: Option<bool>,
     variables: BTreeMap<&'a str, serde_json::Value>,
     constraints: Vec<JsonConstraint<'a>>,
     solver: JsonSolver,
     timings: JsonTimings,
+    strategy: JsonStrategy,
     notes: &'a [String],
+}
+
+#[derive(Serialize)]
+struct JsonAttempt {
+    pass: &'static str,
+    relaxed: bool,
+    status_raw: &'static str,
+    iterations: u32,
+    solve_time_s: f64,
+    verified: bool,
+    certificate_valid: Option<bool>,
+    optimality_gap: Option<f64>,
+    a_ratio: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct JsonCentring {
+    tau: f64,
+    optimum: Option<f64>,
+    objective: Option<f64>,
+    margin_gain: Option<f64>,
+    adopted: bool,
+    skipped: Option<&'static str>,
+}
+
+#[derive(Serialize)]
+struct JsonStrategy {
+    scaling: &'static str,
+    attempts: Vec<JsonAttempt>,
+    chosen: usize,
+    centring: Option<JsonCentring>,
 }
 
 #[derive(Serialize)]
@@ -481,6 +560,13 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
             .as_ref()
             .and_then(|s| s.objective)
             .and_then(finite),
+        optimality_gap: outcome
+            .strategy
+            .chosen()
+            .optimality
+            .as_ref()
+            .and_then(|o| finite(o.rel_gap)),
+        optimal: outcome.strategy.chosen().optimality.as_ref().map(|o| o.ok),
         variables,
         constraints,
         solver: JsonSolver {
@@ -509,6 +595,36 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
             solve_s: outcome.timings.solve_s,
             retrieve_s: outcome.timings.retrieve_s,
             verify_s: outcome.timings.verify_s,
+        },
+        strategy: {
+            let st = &outcome.strategy;
+            JsonStrategy {
+                scaling: st.mode.as_str(),
+                attempts: st
+                    .attempts
+                    .iter()
+                    .map(|a| JsonAttempt {
+                        pass: a.pass.as_str(),
+                        relaxed: a.relaxed,
+                        status_raw: a.status.raw_name(),
+                        iterations: a.iterations,
+                        solve_time_s: a.solve_time_s,
+                        verified: a.verified,
+                        certificate_valid: a.certificate_valid,
+                        optimality_gap: a.optimality.as_ref().and_then(|o| finite(o.rel_gap)),
+                        a_ratio: finite(a.a_ratio),
+                    })
+                    .collect(),
+                chosen: st.chosen,
+                centring: st.centring.as_ref().map(|c| JsonCentring {
+                    tau: c.tau,
+                    optimum: finite(c.optimum),
+                    objective: finite(c.objective),
+                    margin_gain: finite(c.margin_gain),
+                    adopted: c.adopted,
+                    skipped: c.skipped,
+                }),
+            }
         },
         notes: &outcome.compiled.notes,
     };

@@ -45,6 +45,25 @@ impl DirectSolver {
     }
 }
 
+/// How the problem is rescaled before the solve (see [`crate::scale`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScalingMode {
+    /// Data equilibration, then a second pass from the first solution when the
+    /// first answer does not verify.
+    Auto,
+    /// Hand the compiled problem to the solver as it is.
+    None,
+}
+
+impl ScalingMode {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ScalingMode::Auto => "auto",
+            ScalingMode::None => "none",
+        }
+    }
+}
+
 /// Typed settings for compile, solve and verify. `Default` gives the documented
 /// defaults (Clarabel's own, except `direct_solver`, `verbose`).
 #[derive(Clone, Debug, PartialEq)]
@@ -75,6 +94,12 @@ pub struct SolverSettings {
     pub psd_tol: f64,
     /// Apply the reduction rewrite ([`crate::reduce`]). Default `true`.
     pub reduce: bool,
+    /// Rescaling before the solve ([`crate::scale`]). Default `auto`.
+    pub scaling: ScalingMode,
+    /// Centring tolerance `τ` (`0` = off): after an optimal solve, re-solve with the
+    /// objective within `τ·max(1, |opt|)` of the optimum maximising the strict
+    /// margins ([`crate::centre`]). Default `0`.
+    pub centre: f64,
 }
 
 impl Default for SolverSettings {
@@ -92,6 +117,8 @@ impl Default for SolverSettings {
             eq_tol: 1e-7,
             psd_tol: 1e-7,
             reduce: true,
+            scaling: ScalingMode::Auto,
+            centre: 0.0,
         }
     }
 }
@@ -146,6 +173,14 @@ pub const KNOWN_OPTIONS: &[(&str, &str)] = &[
     (
         "reduce",
         "remove structurally zero diagonal blocks of non-strict LMIs: true/false (default true)",
+    ),
+    (
+        "scaling",
+        "rescale the problem before solving (exact change of coordinates): auto or none (default auto)",
+    ),
+    (
+        "centre",
+        "after an optimal solve, re-solve within this relative distance of the optimum maximising the strict margins (number >= 0, 0 = off, default 0)",
     ),
 ];
 
@@ -333,6 +368,29 @@ impl SolverSettings {
                     _ => {
                         return Err(err(format!(
                             "expected `faer`, `qdldl` or `auto`, found {}",
+                            show(value)
+                        )));
+                    }
+                }
+            }
+            "scaling" => {
+                self.scaling = match value {
+                    OptionValue::Word(w) if w == "auto" => ScalingMode::Auto,
+                    OptionValue::Word(w) if w == "none" => ScalingMode::None,
+                    _ => {
+                        return Err(err(format!(
+                            "expected `auto` or `none`, found {}",
+                            show(value)
+                        )));
+                    }
+                }
+            }
+            "centre" => {
+                self.centre = match value {
+                    OptionValue::Number(x) if x.is_finite() && *x >= 0.0 => *x,
+                    _ => {
+                        return Err(err(format!(
+                            "expected a number >= 0, found {}",
                             show(value)
                         )));
                     }
@@ -684,7 +742,7 @@ mod tests {
         for (name, doc) in KNOWN_OPTIONS {
             assert!(!doc.is_empty());
             let mut s = SolverSettings::default();
-            let ok = ["1", "true", "faer"]
+            let ok = ["1", "true", "faer", "auto"]
                 .iter()
                 .any(|v| s.apply_override(name, v).is_ok());
             assert!(ok, "{name}");

@@ -489,3 +489,81 @@ pub fn check_certificate(
         }
     }
 }
+
+/// Relative tolerance of [`check_optimality`].
+pub const OPTIMALITY_REL_TOL: f64 = 1e-5;
+
+/// The optimality evidence of a primal point: the solver's dual point, projected onto
+/// the dual cone, checked in the ORIGINAL (unscaled) coordinates.
+///
+/// For any `x` and any `z ∈ K*`, `qᵀx − (−bᵀz) = zᵀs + rᵀx` with `s = b − Ax` and
+/// the dual residual `r = Aᵀz + q`. With `z` dual feasible (`r = 0`), `−bᵀz` is a
+/// lower bound on the optimum; the solver's `z` is only nearly so, and
+/// `gap = |qᵀx + bᵀz| + Σ|rₖxₖ|` measures how far the pair is from certifying that
+/// `x` is optimal, in the units of `x`. `rel_gap` divides it by the size of the
+/// objective's terms `Σ|qₖxₖ| + Σ|bᵣzᵣ|`. This is what a solver's own tolerances
+/// cannot show after rescaling: they are met in the scaled units, where a variable
+/// with a small scale factor has its dual residual shrunk by that factor.
+/// Not a proof (a bound on `rᵀx'` over all feasible `x'` is not available); it is
+/// reported as evidence, and the strategy prefers answers that pass it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimalityCheck {
+    pub primal: f64,
+    /// `−bᵀz` of the projected dual point (conic sense).
+    pub dual: f64,
+    /// `Σ|rₖxₖ|`.
+    pub residual_term: f64,
+    pub rel_gap: f64,
+    pub ok: bool,
+}
+
+/// See [`OptimalityCheck`]; `None` without an objective (all `q = 0`).
+pub fn check_optimality(
+    conic: &crate::conic::ConicProblem,
+    raw: &crate::solve::RawSolution,
+) -> Option<OptimalityCheck> {
+    use crate::conic::Cone;
+    if conic.q.iter().all(|&q| q == 0.0) || raw.z.len() != conic.n_rows() {
+        return None;
+    }
+    let mut z = raw.z.clone();
+    let mut finite = z.iter().chain(&raw.x).all(|v| v.is_finite());
+    if finite {
+        for (cone, rows) in conic.cones.iter().zip(conic.cone_ranges()) {
+            match *cone {
+                Cone::Zero(_) => {}
+                Cone::Nonneg(_) => z[rows].iter_mut().for_each(|v| *v = v.max(0.0)),
+                Cone::Psd(n) => finite &= project_psd(n, &mut z[rows]),
+            }
+        }
+    }
+    let x = &raw.x;
+    let primal: f64 = conic.q.iter().zip(x).map(|(q, x)| q * x).sum();
+    let dual: f64 = -z.iter().zip(&conic.b).map(|(z, b)| z * b).sum::<f64>();
+    let atz = conic.at_times(&z);
+    let residual_term: f64 = atz
+        .iter()
+        .zip(&conic.q)
+        .zip(x)
+        .map(|((a, q), x)| ((a + q) * x).abs())
+        .sum();
+    let size: f64 = conic
+        .q
+        .iter()
+        .zip(x)
+        .map(|(q, x)| (q * x).abs())
+        .sum::<f64>()
+        + z.iter()
+            .zip(&conic.b)
+            .map(|(z, b)| (z * b).abs())
+            .sum::<f64>();
+    let rel_gap = ((primal - dual).abs() + residual_term) / size.max(f64::MIN_POSITIVE);
+    let rel_gap = if finite { rel_gap } else { f64::NAN };
+    Some(OptimalityCheck {
+        primal,
+        dual,
+        residual_term,
+        rel_gap,
+        ok: rel_gap <= OPTIMALITY_REL_TOL,
+    })
+}
