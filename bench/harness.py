@@ -142,15 +142,36 @@ def run_lmi(binary, inst, timeout, tool, extra=()):
             return rec
         solver = rep.get("solver") or {}
         timings = {k: v for k, v in (rep.get("timings") or {}).items() if isinstance(v, (int, float))}
+        # The solve strategy (lmi-solver/src/strategy.rs) may run several attempts (data pass,
+        # solution pass, unscaled, relaxed gap); `solver` describes the chosen one and
+        # `timings.solve_s` sums them.  solver_s and iterations are what ran in total, the
+        # *_chosen figures the one attempt whose answer is reported.
+        attempts = [a for a in ((rep.get("strategy") or {}).get("attempts") or [])
+                    if isinstance(a, dict)]
+        a_time = [a.get("solve_time_s") for a in attempts]
+        a_iter = [a.get("iterations") for a in attempts]
+        total_time = (sum(a_time) if attempts and all(isinstance(x, (int, float)) for x in a_time)
+                      else solver.get("solve_time_s"))
+        total_iter = (sum(a_iter) if attempts and all(isinstance(x, int) for x in a_iter)
+                      else solver.get("iterations"))
         rec.update({
             "status": rep.get("status"),
             "verified": rep.get("verified"),
             "objective": rep.get("objective"),
-            "iterations": solver.get("iterations"),
-            "solver_s": solver.get("solve_time_s"),
+            "iterations": total_iter,
+            "iterations_chosen": solver.get("iterations"),
+            "solver_s": total_time,
+            "solver_chosen_s": solver.get("solve_time_s"),
+            "attempts": len(attempts) if attempts else 1,
+            "chosen": (rep.get("strategy") or {}).get("chosen"),
             "status_raw": solver.get("status_raw"),
             "timings": timings,
         })
+        if len(attempts) > 1:
+            rec["attempts_detail"] = [
+                {k: a.get(k) for k in ("pass", "relaxed", "iterations", "solve_time_s",
+                                       "status_raw", "verified", "optimality_gap")}
+                for a in attempts]
         # parse -> solver input: every stage before the solve that the report times.
         pre = [v for k, v in timings.items()
                if k.startswith(("front", "parse", "elaborate", "compile", "load", "read"))]
@@ -225,6 +246,20 @@ def summarize(inst, runs, tools):
             s[t]["verified"] = sorted({str(r.get("verified")) for r in rs})
             stages = sorted({k for r in rs for k in r.get("timings", {})})
             s[t]["timings"] = {k: med([r.get("timings", {}).get(k) for r in rs]) for k in stages}
+            for k in ("attempts", "iterations_chosen", "solver_chosen_s"):
+                s[t][k] = med([r.get(k) for r in rs])
+            s[t]["chosen"] = sorted({str(r.get("chosen")) for r in rs})
+            # Per-attempt breakdown (the pass sequence is deterministic; times are medians
+            # over the repetitions that ran the same sequence).
+            details = [r["attempts_detail"] for r in rs if r.get("attempts_detail")]
+            if details:
+                seq = [(a["pass"], a["relaxed"]) for a in details[0]]
+                same = [d for d in details if [(a["pass"], a["relaxed"]) for a in d] == seq]
+                s[t]["attempts_detail"] = [
+                    {**details[0][j],
+                     "solve_time_s": med([d[j].get("solve_time_s") for d in same]),
+                     "reps": len(same)}
+                    for j in range(len(seq))]
         ref = inst.get("reference")
         obj = s[t]["objective"]
         if ref is not None and obj is not None:
@@ -419,6 +454,9 @@ def main():
                     "total_s": pair_ratios(runs, base, other, "total_s"),
                     "solver_s": pair_ratios(runs, base, other, "solver_s"),
                     "compile_s": pair_ratios(runs, base, other, "compile_s"),
+                    "solver_chosen_s": pair_ratios(
+                        [{**r, "solver_chosen_s": r.get("solver_chosen_s", r.get("solver_s"))}
+                         for r in runs], base, other, "solver_chosen_s"),
                 }
         results["instances"].append({**inst, "describe": desc, "runs": runs, "summary": summ,
                                      "pairs": pairs, "loadavg": [load0, os.getloadavg()]})

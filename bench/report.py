@@ -144,8 +144,12 @@ def targets(res):
     if rows:
         bad = [f"{n} {r:.3g}×" for n, r in rows if r > 1.1]
         worst = max(rows, key=lambda r: r[1])
+        ch = [(i["name"], ratio(i["pairs"], "lmi/clarabel", "solver_chosen_s")) for i in insts]
+        ch = [r for r in ch if r[1] is not None]
+        chbad = [f"{n} {r:.3g}×" for n, r in ch if r > 1.1]
         add("solver time ≤ 1.1× Clarabel's Python build (faer), every instance", not bad,
-            f"worst {worst[0]}: {worst[1]:.3g}×" + (f"; over: {', '.join(bad)}" if bad else ""))
+            f"all attempts: worst {worst[0]}: {worst[1]:.3g}×" + (f"; over: {', '.join(bad)}" if bad else "")
+            + (f". Chosen attempt only, over 1.1×: {', '.join(chbad) if chbad else 'none'}" if ch else ""))
     # 4: objective
     rows = []
     for i in insts:
@@ -279,7 +283,13 @@ def main():
       "`timings`; CVXPY: model build + `Problem.get_problem_data`; Clarabel direct: building A, b, q and the "
       "cones with numpy/scipy (`bench/peers/affine.py`); PICOS: model build + (solve call − CVXOPT search time).")
     w("- **solver**: the solver's own time (Clarabel's `solve_time`, which includes its setup; SCS's; "
-      "CVXOPT's search time as PICOS reports it).")
+      "CVXOPT's search time as PICOS reports it). For `lmi` it is the sum over the attempts of its "
+      "solve strategy (`lmi-solver/src/strategy.rs`: exact power-of-two rescaling from the data; if the "
+      "answer does not verify or fails the optimality check in original units, a rescaling from the "
+      "solution, then unscaled, then the same with relaxed gap tolerances), i.e. every Clarabel run the "
+      "user waits for; **iters** is likewise the total, with the attempt count and the chosen attempt's "
+      "iterations where more than one ran (per-attempt breakdown in the GMS section). The per-pair "
+      "ratio tables also give the chosen attempt alone against the peer's single solve.")
     w("- **peak MB**: the child's `ru_maxrss` (for Python including the interpreter and imported modules).")
     w("- **rel. diff**: (objective − reference)/|reference|, the reference being the instance's `hinf_norm` "
       "(hinf) or `objective` (lyap, disk_hinf) from `bench/instances`.")
@@ -309,6 +319,9 @@ def main():
                     st += " verified=" + "/".join(s.get("verified", []))
                 obj = "—" if s.get("objective") is None else f"{s['objective']:.10g}"
                 it = "—" if s.get("iterations") is None else f"{s['iterations']:.0f}"
+                if t.startswith("lmi") and (s.get("attempts") or 1) > 1:
+                    it += (f" in {s['attempts']:.0f} attempts ({s.get('iterations_chosen') or 0:.0f} "
+                           "in the chosen one)")
                 w(f"| {i['name']} | {LABEL[t]} | {fmt_t(s.get('total_s'))} | {fmt_t(s.get('compile_s'))} | "
                   f"{fmt_t(s.get('solver_s'))} | {it} | {obj} | {fmt_e(s.get('rel_diff_ref'))} | "
                   f"{s.get('maxrss_mb', 0):.0f} | {st} |")
@@ -323,14 +336,16 @@ def main():
                 w(f"| {i['name']} | {LABEL.get(t, t)} | failed ({len(errs[t])}×): {e} | | | | | | | |")
         w("")
         w("Per-pair ratios (median over repetitions of lmi(k)/tool(k); < 1 means `lmi` is faster):\n")
-        w("| instance | nnz(A) | solver: lmi / Clarabel direct | total: lmi / CVXPY+Clarabel | "
+        w("| instance | nnz(A) | solver: lmi / Clarabel direct | solver, chosen attempt: lmi / Clarabel direct | "
+          "total: lmi / CVXPY+Clarabel | "
           "compile: CVXPY / lmi | total: lmi / CVXPY+SCS | total: lmi / PICOS |")
-        w("| --- | --- | --- | --- | --- | --- | --- |")
+        w("| --- | --- | --- | --- | --- | --- | --- | --- |")
         for i in insts:
             p = i["pairs"]
             c = ratio(p, "lmi/cvxpy_clarabel", "compile_s")
             w(f"| {i['name']} | {(i.get('describe') or {}).get('nnz_A', '—')} | "
-              f"{fmt_r(ratio(p, 'lmi/clarabel', 'solver_s'))} | {fmt_r(ratio(p, 'lmi/cvxpy_clarabel', 'total_s'))} | "
+              f"{fmt_r(ratio(p, 'lmi/clarabel', 'solver_s'))} | {fmt_r(ratio(p, 'lmi/clarabel', 'solver_chosen_s'))} | "
+              f"{fmt_r(ratio(p, 'lmi/cvxpy_clarabel', 'total_s'))} | "
               f"{fmt_r(None if not c else 1 / c)} | {fmt_r(ratio(p, 'lmi/cvxpy_scs', 'total_s'))} | "
               f"{fmt_r(ratio(p, 'lmi/picos_cvxopt', 'total_s'))} |")
         w("")
@@ -344,6 +359,23 @@ def main():
                 if s:
                     w(f"| {i['name']} | " + " | ".join(fmt_t(s["timings"].get(k)) for k in stages)
                       + f" | {fmt_t(s.get('wall_s'))} | {fmt_t(s.get('cpu_s'))} |")
+            w("")
+        multi = [(i, t) for i in insts for t in ("lmi", "lmi_openblas")
+                 if (i["summary"].get(t) or {}).get("attempts_detail")]
+        if multi:
+            w("`lmi` solve-strategy attempts where more than one ran (the sequence is the same in every "
+              "repetition; time = median over repetitions; ✓ marks the attempt whose answer is reported):\n")
+            w("| instance | tool | # | pass | relaxed gap | iterations | solve time | Clarabel status | verified | optimality gap |")
+            w("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+            for i, t in multi:
+                s = i["summary"][t]
+                chosen = s.get("chosen") or []
+                for j, at in enumerate(s["attempts_detail"]):
+                    mark = " ✓" if chosen == [str(j)] else ""
+                    gap = at.get("optimality_gap")
+                    w(f"| {i['name']} | {t} | {j}{mark} | {at.get('pass')} | {'yes' if at.get('relaxed') else 'no'} | "
+                      f"{at.get('iterations')} | {fmt_t(at.get('solve_time_s'))} | {at.get('status_raw')} | "
+                      f"{at.get('verified')} | {'—' if gap is None else f'{gap:.2g}'} |")
             w("")
         if fam == "gms":
             w("Agreement on the GMS design (the CVXPY transcription is checked against `lmi`): objective "
@@ -400,6 +432,10 @@ def main():
         w("")
 
     rows, sim_ratios = sim_table(res)
+    if not rows:
+        w("## Simulator\n")
+        w("Not run in this run (`--no-sim`); the simulator benchmark (gms-sim against scipy "
+          "`solve_ivp`) is not one of issue 7's targets.\n")
     if rows:
         w("## Simulator: gms-sim against scipy `solve_ivp`\n")
         w("Simulated seconds per wall second (median over paired repetitions), `gms-bench` (Rust, "

@@ -3,8 +3,9 @@
 #
 # 1. makes the virtualenv bench/.venv with the pinned peers (bench/requirements.txt);
 # 2. builds `lmi` and `gms-bench` in release (CARGO_TARGET_DIR, default ./target);
-#    with --openblas also installs Debian's libopenblas-dev (apt-get) and builds a second
-#    `lmi` with `--features openblas` into "$CARGO_TARGET_DIR-openblas";
+#    with --openblas also installs Debian's libopenblas-dev and libgfortran-12-dev (apt-get)
+#    and builds a second `lmi` with `--features openblas` into "$CARGO_TARGET_DIR-openblas"
+#    (or LMI_OPENBLAS_TARGET_DIR);
 # 3. writes the GMS multi-element data (bench/data), runs bench/harness.py (results in
 #    bench/out/results.json) and bench/report.py (BENCHMARKS.md, bench/plots/).
 set -euo pipefail
@@ -33,11 +34,12 @@ CARGO_TARGET_DIR="$target" cargo build --release -p lmi --bin lmi
 CARGO_TARGET_DIR="$target" cargo build --release -p gms-sim --bin gms-bench
 extra=()
 if [ "$openblas" = 1 ]; then
-  if ! dpkg -s libopenblas-dev >/dev/null 2>&1; then
-    apt-get update -qq && apt-get install -y -qq libopenblas-dev
+  if ! dpkg -s libopenblas-dev libgfortran-12-dev >/dev/null 2>&1; then
+    apt-get update -qq && apt-get install -y -qq libopenblas-dev libgfortran-12-dev
   fi
-  CARGO_TARGET_DIR="$target-openblas" cargo build --release -p lmi --bin lmi --features openblas
-  extra+=(--lmi-openblas "$target-openblas/release/lmi")
+  obtarget="${LMI_OPENBLAS_TARGET_DIR:-$target-openblas}"
+  CARGO_TARGET_DIR="$obtarget" cargo build --release -p lmi --bin lmi --features openblas
+  extra+=(--lmi-openblas "$obtarget/release/lmi")
 fi
 
 "$venv/bin/python" "$here/gms_data.py" "$here/data"
