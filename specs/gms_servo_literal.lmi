@@ -30,7 +30,7 @@
 //
 // Data: Section 5 (N = 1, m = 1, b = 0.4, gamma = 1e5, delta = sqrt(1e5), ks = 5,
 // r = 10, r_o = 20, zeta_o = 10, eps = 1e-11, Lambda = 1e10). The weights alpha are not
-// printed: alpha = (1, 1, 1). Expected result: see README ("The reference design").
+// printed: alpha = (1, 1, 1). Result: see the note at the end and README ("The reference design").
 
 param N = 1;
 param m = 1;
@@ -102,3 +102,31 @@ lmi lmi46: [a11, *, *, *;
             a21, a22, *, *;
             Bw', Bw'*P, -rho3*eye(N + 1), *;
             C*Q, C, zeros(2, N + 1), -rho3*eye(2)] < 0;                 // C1, C6
+
+// Result (measured with `lmi solve`; tests/gms_literal.rs checks the claims marked [t]):
+//  - As printed (eps = 1e-11, Lambda = 1e10): NOT verified, every attempt of the solver
+//    strategy ends in NumericalError (exit code 4). (40) is feasible in exact arithmetic:
+//    every point with (26)-(27) exact and (25) strict satisfies it. But its Schur
+//    complement on the -eps*I_N block asks the last N rows [a41, a42, aN1 - Lambda E Dh
+//    Dv], with coefficients up to 5e10, to vanish to about 1e-9 of the size of their
+//    terms, which a double-precision interior-point solve does not reach.
+//  - Lambda multiplies only the u_z rows of Ch and Dh, which appear nowhere else (the
+//    u_z columns of B are zero). The feasible set and optimum in the other variables do
+//    not depend on Lambda, which scales the recovered u_z gains by 1/Lambda.
+//  - Scan: eps in {1e-11, 1e-9, ..., 1e-1, 1, 10, ..., 1e6}, Lambda in {1e-2, 1, 1e2,
+//    1e4, 1e6, 1e8, 1e10}, option margin in {1e-6, 1e-7, 1e-8}: 273 solves. Only one is
+//    verified: eps = 1e4, Lambda = 1, margin 1e-6 (objective 18834.02; eps = 1e3 and 1e5
+//    are not). It is no variant of the design: at eps = 1e4, (40) no longer approximates
+//    (23). Its SPR equality (26) is off by 30% (Lambda*E*Ch = (-2111, -70607) against
+//    B_z' = (-316, -99874)).
+//  - `lmi bisect --param eps` does not apply: a larger eps only relaxes (40), so no eps
+//    gives an infeasibility certificate, and both ends of a range are "neither verified
+//    nor certified infeasible".
+//  - The verified variant is (23) as printed: `<= 0` in lmi40 with `--set eps=0`. The
+//    solver's exact reduction of the zero diagonal block turns it into (25)-(27):
+//    verified, objective 18777.97, the construct spec's optimum (18778.02) [t].
+//  - Literal = construct, entry by entry, for N = 1, 2, 3, apart from the -eps*I_N block
+//    (C7) [t]. For each correction the printed form gives: C1 does not compile (N = 1:
+//    block heights in (46); N = 2: Bz + Bd); C2 differs by exactly (1/m)*iota; C3, C4 are
+//    certified infeasible (+rho and -rho on one diagonal); C5 does not compile (`D` is
+//    undefined); C6 is the same for N = 1 and does not compile for N >= 2 [t].
