@@ -602,4 +602,120 @@ mod tests {
         let d = s.finish();
         assert_eq!(d.to_f64(), ldexp(1.0, -104));
     }
+
+    // Expected outcomes below are hand facts about the exact binary numbers, not
+    // program output: determinants and leading minors computed on paper.
+
+    fn proved(p: &PsdProof) -> Option<bool> {
+        match p.outcome {
+            ProofOutcome::Proved { definite } => Some(definite),
+            _ => None,
+        }
+    }
+
+    #[test]
+    fn hilbert_matrix_is_proved_definite_by_both_methods() {
+        // The rounded Hilbert matrix of order 8 is positive definite: its smallest
+        // eigenvalue (1.1e-10) is far above the rounding of its entries (1e-17).
+        let n = 8;
+        let h: Vec<f64> = (0..n * n)
+            .map(|k| 1.0 / ((k / n + k % n + 1) as f64))
+            .collect();
+        assert_eq!(proved(&prove_dense(n, &h, ProofMethod::Exact)), Some(true));
+        assert_eq!(
+            proved(&prove_dense(n, &h, ProofMethod::FloatBound)),
+            Some(true)
+        );
+    }
+
+    #[test]
+    fn singular_and_indefinite_matrices() {
+        // [1 1; 1 1]: PSD with an exact zero eigenvalue; only the exact method can say so.
+        let a = [1.0, 1.0, 1.0, 1.0];
+        assert_eq!(proved(&prove_dense(2, &a, ProofMethod::Exact)), Some(false));
+        assert_eq!(
+            prove_dense(2, &a, ProofMethod::FloatBound).outcome,
+            ProofOutcome::Inconclusive
+        );
+        // [1 2; 2 1]: eigenvalues 3 and −1.
+        let b = [1.0, 2.0, 2.0, 1.0];
+        assert_eq!(
+            prove_dense(2, &b, ProofMethod::Exact).outcome,
+            ProofOutcome::Disproved
+        );
+        assert!(!prove_dense(2, &b, ProofMethod::FloatBound).proved());
+    }
+
+    #[test]
+    fn decides_at_the_last_bit() {
+        // det [1 1; 1 1+2^-52] = 2^-52 > 0: definite. det [1 1; 1 1-2^-53] = -2^-53 < 0.
+        let e = f64::EPSILON;
+        let up = [1.0, 1.0, 1.0, 1.0 + e];
+        assert_eq!(proved(&prove_dense(2, &up, ProofMethod::Exact)), Some(true));
+        let down = [1.0, 1.0, 1.0, 1.0 - e / 2.0];
+        assert_eq!(
+            prove_dense(2, &down, ProofMethod::Exact).outcome,
+            ProofOutcome::Disproved
+        );
+    }
+
+    #[test]
+    fn affine_matrix_with_margin_shift() {
+        // M(x) = [x0, 1; 1, x1] at x = (1, 1) is singular PSD; with the margin
+        // shift μ·D, μ = 2^-30, D = I it is M − μI with determinant −2μ + μ² < 0.
+        let matrix = AffineMatrix {
+            rows: 2,
+            cols: 2,
+            entries: vec![
+                LinExpr {
+                    constant: 0.0,
+                    terms: vec![(0, 1.0)],
+                },
+                LinExpr::constant(1.0),
+                LinExpr::constant(1.0),
+                LinExpr {
+                    constant: 0.0,
+                    terms: vec![(1, 1.0)],
+                },
+            ],
+        };
+        let x = [1.0, 1.0];
+        let d = [1.0, 1.0];
+        let lmi = |shift| LmiAtPoint {
+            matrix: &matrix,
+            sign: 1.0,
+            x: &x,
+            shift,
+        };
+        assert_eq!(proved(&prove_exact(&lmi(None))), Some(false));
+        let mu = 2f64.powi(-30);
+        assert_eq!(
+            prove_exact(&lmi(Some((mu, &d)))).outcome,
+            ProofOutcome::Disproved
+        );
+        // Negated (sign −1): −M ⪰ 0 is false.
+        let neg = LmiAtPoint {
+            matrix: &matrix,
+            sign: -1.0,
+            x: &x,
+            shift: None,
+        };
+        assert_eq!(prove_exact(&neg).outcome, ProofOutcome::Disproved);
+        // The exact residual of M(x) − M(x) is zero; 0.1 + 0.2 − 0.3 is not.
+        let eq = AffineMatrix {
+            rows: 1,
+            cols: 1,
+            entries: vec![LinExpr {
+                constant: -0.3,
+                terms: vec![(0, 0.1), (1, 0.2)],
+            }],
+        };
+        let r = exact_residual(&eq, &x).unwrap();
+        assert!(!r.exact_zero);
+        // By hand: the doubles are 0.1 + 2^-54·0.4, 0.2 + 2^-53·0.4, 0.3 − 2^-54·0.4
+        // (to the printed digits); their exact sum is 2^-55, while f64 evaluation
+        // gives twice that (0.1 + 0.2 rounds up to 0.30000000000000004).
+        assert_eq!(r.residuals[0], 2f64.powi(-55));
+        assert_eq!(0.1 + 0.2 - 0.3, 2f64.powi(-54));
+    }
 }

@@ -24,12 +24,18 @@
 //!       "name": string, "line": int, "relation": "psd" | "nsd" | "eq",
 //!       "strict": bool,
 //!       "holds": bool | null,    // null: not checked (no primal point)
-//!       "verdict": "holds" | "holds_within_tol" | "violated" | null,
+//!       "verdict": "proved" | "holds" | "holds_within_tol" | "violated" | null,
+//!                                // proved: exact/rigorous proof (see "proof");
+//!                                // holds: in f64 evaluation; holds_within_tol:
+//!                                // within "tol"; verified = none is violated
 //!       "min_eig": number,       // LMIs only: scaled, sign-adjusted min eigenvalue
 //!       "residual": number,      // equalities only: largest |entry|
 //!       "rel_residual": number,  // equalities only
 //!       "margin": number | null, // mu of strict LMIs
-//!       "tol": number | null     // the tolerance the verdict used
+//!       "tol": number | null,    // the tolerance the verdict used
+//!       "proof": string | null   // the rigorous check: method and outcome, e.g.
+//!                                // "exact proved positive definite" or
+//!                                // "float_bound inconclusive; without the margin: ..."
 //!   } ],
 //!   "solver": { "iterations": int, "solve_time_s": number, "status_raw": string,
 //!               "primal_objective": number | null, "dual_objective": number | null,
@@ -134,6 +140,15 @@ fn matrix_lines(m: &DenseMatrix) -> Vec<String> {
 }
 
 fn evidence_text(c: &ConstraintCheck) -> String {
+    let proof = c
+        .proof
+        .as_ref()
+        .map(|p| format!("; proof: {}", p.text()))
+        .unwrap_or_default();
+    evidence_numbers(c) + &proof
+}
+
+fn evidence_numbers(c: &ConstraintCheck) -> String {
     match &c.evidence {
         Evidence::Lmi {
             min_eig,
@@ -433,6 +448,7 @@ struct JsonConstraint<'a> {
     rel_residual: Option<Option<f64>>,
     margin: Option<f64>,
     tol: Option<f64>,
+    proof: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -503,6 +519,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
                 rel_residual: None,
                 margin: None,
                 tol: None,
+                proof: chk.and_then(|x| x.proof.as_ref()).map(|p| p.text()),
             };
             match chk.map(|x| &x.evidence) {
                 Some(Evidence::Lmi {

@@ -485,6 +485,11 @@ pub fn solve_with_strategy(
             &mut out,
         )?;
     }
+    let t0 = std::time::Instant::now();
+    if let (Some(sol), Some(v)) = (&out.solution, &mut out.verification) {
+        verify::prove(problem, &sol.x, settings, v);
+    }
+    out.times[2] += t0.elapsed().as_secs_f64();
     Ok(out)
 }
 

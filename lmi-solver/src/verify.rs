@@ -31,13 +31,22 @@
 //! magnitude of the objective's terms.
 //!
 //! The overall verdict is the weakest constraint verdict; `verified` additionally
-//! requires a consistent objective. Optimality is not certified here (only the
-//! solver's duality gap speaks to it); exact rational proofs can later add a
-//! stronger [`Verdict`] level above `Holds`.
+//! requires a consistent objective.
+//!
+//! Rigorous checks ([`prove`], run by the strategy on the reported answer only):
+//! each LMI's `sign·M(x) − μD` is shown positive semidefinite for the exact binary
+//! values of the data and the point by [`crate::proof`] (exact LDLᵀ up to
+//! [`crate::proof::EXACT_MAX_N`], a rigorous floating-point bound above); a proof
+//! raises the verdict to [`Verdict::Proved`]. A strict LMI whose margin cannot be
+//! proved gets a second attempt at `M(x) ≻ 0` without margin, reported alongside.
+//! Equalities are proved when their exact residual is zero (rare in floating point);
+//! otherwise they hold within `eq_tol` relative, as documented above.
+//! [`check_optimality`] adds evidence about the objective (not a proof).
 
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Loc, Relation};
 
 use crate::compile::{margin_of, margin_scale};
+use crate::proof::{self as rigorous, LmiAtPoint, PsdProof};
 use crate::solve::SolverSettings;
 
 /// Relative tolerance of the objective consistency check.
@@ -54,15 +63,20 @@ pub enum Verdict {
     HoldsWithinTol,
     /// Holds exactly in `f64` evaluation (for strict LMIs: with the full margin).
     Holds,
+    /// Proved for the exact binary values of the data and the point (see
+    /// [`crate::proof`]): `M(x) − μD ⪰ 0` for LMIs (with the margin actually used),
+    /// an exactly zero residual for equalities.
+    Proved,
 }
 
 impl Verdict {
-    /// Strength of the verdict: `0` violated, `1` within tolerance, `2` holds.
+    /// Strength of the verdict: `0` violated, `1` within tolerance, `2` holds, `3` proved.
     pub fn rank(&self) -> u8 {
         match self {
             Verdict::Violated { .. } => 0,
             Verdict::HoldsWithinTol => 1,
             Verdict::Holds => 2,
+            Verdict::Proved => 3,
         }
     }
 
@@ -70,12 +84,13 @@ impl Verdict {
         self.rank() >= 1
     }
 
-    /// Stable name for reports: `violated`, `holds_within_tol`, `holds`.
+    /// Stable name for reports: `violated`, `holds_within_tol`, `holds`, `proved`.
     pub fn as_str(&self) -> &'static str {
         match self {
             Verdict::Violated { .. } => "violated",
             Verdict::HoldsWithinTol => "holds_within_tol",
             Verdict::Holds => "holds",
+            Verdict::Proved => "proved",
         }
     }
 
@@ -122,6 +137,57 @@ pub struct ConstraintCheck {
     pub loc: Loc,
     pub verdict: Verdict,
     pub evidence: Evidence,
+    /// The rigorous check, when [`prove`] ran.
+    pub proof: Option<Proof>,
+}
+
+/// The rigorous check of one constraint ([`prove`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Proof {
+    /// `sign·M(x) − μD ⪰ 0` (μ = 0 for non-strict LMIs) by [`crate::proof::prove_psd`];
+    /// for a strict LMI whose margin could not be proved, `definite` is the result of
+    /// a second attempt at `M(x) ≻ 0` itself (the strict inequality without margin).
+    Lmi {
+        at_margin: PsdProof,
+        definite: Option<PsdProof>,
+    },
+    /// The exact residuals of an equality: `exact_zero`, else the largest one
+    /// (rounded once to `f64`).
+    Equality { exact_zero: bool, max_abs: f64 },
+    /// A number was not finite.
+    NotFinite,
+}
+
+impl Proof {
+    /// One readable phrase.
+    pub fn text(&self) -> String {
+        use crate::proof::ProofOutcome as O;
+        let outcome = |p: &PsdProof| match p.outcome {
+            O::Proved { definite: true } => "proved positive definite",
+            O::Proved { definite: false } => "proved positive semidefinite",
+            O::Disproved => "disproved",
+            O::Inconclusive => "inconclusive",
+        };
+        match self {
+            Proof::Lmi {
+                at_margin,
+                definite,
+            } => {
+                let mut t = format!("{} {}", at_margin.method.as_str(), outcome(at_margin));
+                if let Some(d) = definite {
+                    t += &format!("; without the margin: {} {}", d.method.as_str(), outcome(d));
+                }
+                t
+            }
+            Proof::Equality {
+                exact_zero: true, ..
+            } => "exact residual 0".to_string(),
+            Proof::Equality { max_abs, .. } => {
+                format!("exact residual {}", crate::text::fmt_num(*max_abs))
+            }
+            Proof::NotFinite => "not finite".to_string(),
+        }
+    }
 }
 
 /// The objective recomputed from `x` against the solver's value.
@@ -138,7 +204,7 @@ pub struct ObjectiveCheck {
 pub struct Verification {
     pub constraints: Vec<ConstraintCheck>,
     pub objective: Option<ObjectiveCheck>,
-    /// The weakest constraint verdict (`Holds` when there are no constraints).
+    /// The weakest constraint verdict (`Proved` when there are no constraints).
     pub verdict: Verdict,
     /// Every constraint holds (at least within tolerance) and the objective is consistent.
     pub verified: bool,
@@ -287,7 +353,69 @@ pub fn check_constraint(
         loc: c.loc,
         verdict,
         evidence,
+        proof: None,
     }
+}
+
+/// The rigorous check of one constraint at `x` (see [`crate::proof`]).
+pub fn prove_constraint(c: &Constraint, x: &[f64], settings: &SolverSettings) -> Proof {
+    let m = &c.matrix;
+    match c.relation {
+        Relation::Eq => match rigorous::exact_residual(m, x) {
+            Some(r) => Proof::Equality {
+                exact_zero: r.exact_zero,
+                max_abs: r.residuals.iter().fold(0.0f64, |a, v| a.max(v.abs())),
+            },
+            None => Proof::NotFinite,
+        },
+        Relation::Psd | Relation::Nsd => {
+            let sign = if c.relation == Relation::Psd {
+                1.0
+            } else {
+                -1.0
+            };
+            let d: Vec<f64> = (0..m.rows).map(|i| margin_scale(m.get(i, i))).collect();
+            let mu = c.strict.then(|| margin_of(c, settings));
+            let at = |shift: Option<(f64, &[f64])>| {
+                rigorous::prove_psd(&LmiAtPoint {
+                    matrix: m,
+                    sign,
+                    x,
+                    shift,
+                })
+            };
+            let at_margin = at(mu.map(|mu| (mu, d.as_slice())));
+            let definite = (c.strict && !at_margin.proved()).then(|| at(None));
+            Proof::Lmi {
+                at_margin,
+                definite,
+            }
+        }
+    }
+}
+
+/// Adds the rigorous check to every constraint of `v` and raises the verdicts that
+/// it proves to [`Verdict::Proved`] (a proof overrides a floating-point verdict:
+/// it is about the same exact numbers). The overall verdict is recomputed.
+pub fn prove(problem: &LmiProblem, x: &[f64], settings: &SolverSettings, v: &mut Verification) {
+    for chk in &mut v.constraints {
+        let c = &problem.constraints[chk.index];
+        let p = prove_constraint(c, x, settings);
+        let proved = match &p {
+            Proof::Lmi { at_margin, .. } => at_margin.proved(),
+            Proof::Equality { exact_zero, .. } => *exact_zero,
+            Proof::NotFinite => false,
+        };
+        if proved {
+            chk.verdict = Verdict::Proved;
+        }
+        chk.proof = Some(p);
+    }
+    v.verdict = v
+        .constraints
+        .iter()
+        .fold(Verdict::Proved, |acc, c| acc.weakest(c.verdict));
+    v.verified = v.verdict.holds() && v.objective.as_ref().is_none_or(|o| o.consistent);
 }
 
 /// Verifies `x` against every constraint of the original `problem`, and the
@@ -309,7 +437,7 @@ pub fn verify(
         .collect();
     let verdict = constraints
         .iter()
-        .fold(Verdict::Holds, |acc, c| acc.weakest(c.verdict));
+        .fold(Verdict::Proved, |acc, c| acc.weakest(c.verdict));
     let objective = match (&problem.objective, reported_objective) {
         (Some(o), Some(reported)) => {
             let recomputed = o.expr.eval(x);
