@@ -26,7 +26,10 @@ fn tmp(name: &str) -> std::path::PathBuf {
 fn check_reports_errors_with_location_and_exit_1() {
     let (code, _, err) = lmi(&["check", "specs/errors/shape_add.lmi"]);
     assert_eq!(code, 1);
-    assert!(err.contains("error[E0300]: shape mismatch in `+`: left is 2x2, right is 3x3"), "{err}");
+    assert!(
+        err.contains("error[E0300]: shape mismatch in `+`: left is 2x2, right is 3x3"),
+        "{err}"
+    );
     assert!(err.contains("specs/errors/shape_add.lmi:4:8"), "{err}");
     assert!(err.contains("this is 3x3"), "{err}");
     // Not a terminal: no colour codes.
@@ -35,7 +38,11 @@ fn check_reports_errors_with_location_and_exit_1() {
 
 #[test]
 fn check_accepts_the_specs() {
-    for spec in ["specs/tour.lmi", "specs/gms_servo.lmi", "specs/gms_servo_literal.lmi"] {
+    for spec in [
+        "specs/tour.lmi",
+        "specs/gms_servo.lmi",
+        "specs/gms_servo_literal.lmi",
+    ] {
         let (code, _, err) = lmi(&["check", spec]);
         assert_eq!(code, 0, "{spec}: {err}");
     }
@@ -45,7 +52,14 @@ fn check_accepts_the_specs() {
 fn usage_errors_exit_2() {
     assert_eq!(lmi(&["solve"]).0, 2);
     assert_eq!(lmi(&["frobnicate"]).0, 2);
-    let (code, _, err) = lmi(&["bisect", "specs/tour.lmi", "--param", "alpha", "--range", "3"]);
+    let (code, _, err) = lmi(&[
+        "bisect",
+        "specs/tour.lmi",
+        "--param",
+        "alpha",
+        "--range",
+        "3",
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("expected LO..HI"));
 }
@@ -53,10 +67,16 @@ fn usage_errors_exit_2() {
 #[test]
 fn solve_writes_the_json_report() {
     let out = tmp("lyap.json");
-    let (code, stdout, err) = lmi(&["solve", "specs/lyapunov_2x2.lmi", "--json", out.to_str().unwrap()]);
+    let (code, stdout, err) = lmi(&[
+        "solve",
+        "specs/lyapunov_2x2.lmi",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(stdout.contains("verified: yes"));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["format"], "lmi-report/1");
     assert_eq!(v["status"], "solved");
     assert_eq!(v["verified"], true);
@@ -65,7 +85,12 @@ fn solve_writes_the_json_report() {
     let p = &v["variables"]["P"];
     assert!((p[0][0].as_f64().unwrap() - 0.5).abs() < 1e-6);
     assert!((p[1][1].as_f64().unwrap() - 0.25).abs() < 1e-6);
-    let names: Vec<&str> = v["constraints"].as_array().unwrap().iter().map(|c| c["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = v["constraints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
     assert_eq!(names, vec!["lyap", "pos"]);
     assert!(v["solver"]["iterations"].as_u64().unwrap() > 0);
     assert!(v["timings"]["total_s"].as_f64().unwrap() > 0.0);
@@ -75,12 +100,23 @@ fn solve_writes_the_json_report() {
 fn a_failed_run_leaves_no_file() {
     let out = tmp("never.json");
     let _ = std::fs::remove_file(&out);
-    let (code, _, _) = lmi(&["solve", "specs/errors/shape_add.lmi", "--json", out.to_str().unwrap()]);
+    let (code, _, _) = lmi(&[
+        "solve",
+        "specs/errors/shape_add.lmi",
+        "--json",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 1);
     assert!(!out.exists());
     // An unwritable destination is an error, not a partial file.
     let bad = tmp("no/such/dir/out.json");
-    let (code, _, err) = lmi(&["solve", "specs/lyapunov_2x2.lmi", "--json", bad.to_str().unwrap(), "--quiet"]);
+    let (code, _, err) = lmi(&[
+        "solve",
+        "specs/lyapunov_2x2.lmi",
+        "--json",
+        bad.to_str().unwrap(),
+        "--quiet",
+    ]);
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("cannot write"));
 }
@@ -88,12 +124,22 @@ fn a_failed_run_leaves_no_file() {
 #[test]
 fn infeasible_exits_3_and_names_the_conflict() {
     let spec = tmp("pair.lmi");
-    std::fs::write(&spec, "var x: scalar;\nlmi lo: x >= 1;\nlmi hi: x <= 0;\nlmi wide: x <= 10;\n").unwrap();
+    std::fs::write(
+        &spec,
+        "var x: scalar;\nlmi lo: x >= 1;\nlmi hi: x <= 0;\nlmi wide: x <= 10;\n",
+    )
+    .unwrap();
     let out = tmp("pair.json");
-    let (code, stdout, _) = lmi(&["solve", spec.to_str().unwrap(), "--json", out.to_str().unwrap()]);
+    let (code, stdout, _) = lmi(&[
+        "solve",
+        spec.to_str().unwrap(),
+        "--json",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 3);
     assert!(stdout.contains("conflicting constraints"));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["status"], "infeasible");
     assert_eq!(v["conflict"], serde_json::json!(["lo", "hi"]));
 }
@@ -102,14 +148,24 @@ fn infeasible_exits_3_and_names_the_conflict() {
 fn param_sources_are_checked() {
     let (code, _, err) = lmi(&["check", "specs/tour.lmi", "--set", "alpah=3"]);
     assert_eq!(code, 1);
-    assert!(err.contains("error[E0207]: `alpah` is not a param of this spec"), "{err}");
+    assert!(
+        err.contains("error[E0207]: `alpah` is not a param of this spec"),
+        "{err}"
+    );
     assert!(err.contains("did you mean `alpha`?"), "{err}");
     let (code, _, err) = lmi(&["check", "specs/tour.lmi", "--data", "no/such.json"]);
     assert_eq!(code, 1);
     assert!(err.contains("cannot read data file"), "{err}");
     let data = tmp("d.json");
     std::fs::write(&data, "{\"alpha\": [1, 2]}").unwrap();
-    let (code, _, err) = lmi(&["check", "specs/tour.lmi", "--data", data.to_str().unwrap(), "--set", "alpha=1"]);
+    let (code, _, err) = lmi(&[
+        "check",
+        "specs/tour.lmi",
+        "--data",
+        data.to_str().unwrap(),
+        "--set",
+        "alpha=1",
+    ]);
     // `--set` wins over `--data` (it comes later), so this is fine.
     assert_eq!(code, 0, "{err}");
     let (code, _, err) = lmi(&["check", "specs/tour.lmi", "--set", "A=[0, 1; 0, 0; 1, 1]"]);
@@ -128,7 +184,14 @@ fn compile_emits_every_stage() {
     assert!(conic.starts_with("lmi-conic/1"), "{conic}");
     // The SDPA file reads back.
     let f = tmp("tour.dat-s");
-    let (code, _, _) = lmi(&["compile", "specs/tour.lmi", "--emit", "sdpa", "-o", f.to_str().unwrap()]);
+    let (code, _, _) = lmi(&[
+        "compile",
+        "specs/tour.lmi",
+        "--emit",
+        "sdpa",
+        "-o",
+        f.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0);
     let text = std::fs::read_to_string(&f).unwrap();
     lmi_solver::export::parse_sdpa(&text).expect("valid SDPA");
