@@ -202,6 +202,63 @@ pub fn warnings(problem: &ir::LmiProblem, spec: &Spec, _sources: &SourceSet) -> 
             }
         }
     }
+    let global_margin = match problem.options.get("margin").map(|o| &o.value) {
+        Some(ir::OptionValue::Number(m)) => *m,
+        _ => 1e-6,
+    };
+    for c in problem
+        .constraints
+        .iter()
+        .filter(|c| c.strict && c.is_lmi())
+    {
+        let mu = c.margin.unwrap_or(global_margin);
+        let n = c.matrix.rows;
+        for i in 0..n {
+            let e = c.matrix.get(i, i);
+            let d = e
+                .terms
+                .iter()
+                .fold(e.constant.abs(), |a, t| a.max(t.1.abs()));
+            let Some(span) = stmt_span(spec, &c.name) else {
+                continue;
+            };
+            if e.terms.is_empty() && e.constant == 0.0 {
+                // M ≻ 0 (or ≺ 0) needs every diagonal entry nonzero.
+                out.push(
+                    Diagnostic::warning(
+                        codes::STRICT_ZERO_DIAGONAL,
+                        format!(
+                            "strict constraint `{}` can never hold: its diagonal entry ({}, {}) is structurally zero",
+                            c.name,
+                            i + 1,
+                            i + 1
+                        ),
+                    )
+                    .at(span, "a definite matrix has no zero diagonal entry")
+                    .with_help("write it non-strict (`<=`/`>=`): the solver's reduction then turns the zero block's row and column into equalities"),
+                );
+                break;
+            }
+            if !e.terms.is_empty() && e.constant != 0.0 && mu * d > e.constant.abs() {
+                out.push(
+                    Diagnostic::warning(
+                        codes::MARGIN_SWAMPS,
+                        format!(
+                            "the margin of `{}` swamps its explicit constant {} in diagonal entry ({}, {}): margin·scale = {}",
+                            c.name,
+                            fmt_num(e.constant),
+                            i + 1,
+                            i + 1,
+                            fmt_num(mu * d)
+                        ),
+                    )
+                    .at(span, "margins are relative to each entry's largest coefficient")
+                    .with_note("the constraint is imposed as M >= margin·D (D the diagonal of coefficient magnitudes); a smaller `margin` keeps the small block meaningful"),
+                );
+                break;
+            }
+        }
+    }
     if !problem.options.contains_key("margin")
         && let Some(first) = problem
             .constraints

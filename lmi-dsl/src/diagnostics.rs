@@ -148,6 +148,7 @@ pub mod codes {
     pub const CONSTANT_OBJECTIVE: &str = "W0005";
     pub const MARGIN_SWAMPS: &str = "W0006";
     pub const CONSTANT_CONSTRAINT: &str = "W0007";
+    pub const STRICT_ZERO_DIAGONAL: &str = "W0008";
 }
 
 /// How to render diagnostics.
