@@ -191,13 +191,44 @@ def targets(res):
         add("small problems (n ≤ 10, GMS N = 1) end-to-end < 5 ms process time", not bad,
             f"slowest {worst[0]}: {fmt_t(worst[1])}" + (f"; over: {', '.join(bad)}" if bad else ""))
     # 7: openblas
-    rows = [(i["name"], ratio(i["pairs"], "lmi/lmi_openblas", "solver_s")) for i in insts]
+    # On GMS the two builds' strategies can take different attempt sequences (the floating-point
+    # results differ on an ill-conditioned problem), so the BLAS comparison there is the chosen
+    # attempt alone; the families run one attempt (or the same two) in both builds.
+    rows = [(i["name"], ratio(i["pairs"], "lmi/lmi_openblas", "solver_s")) for i in insts
+            if i["family"] != "gms"]
     rows = [r for r in rows if r[1] is not None]
+    def chosen_pass(i, t):
+        sm = i["summary"].get(t) or {}
+        ch, det = sm.get("chosen") or [], sm.get("attempts_detail") or []
+        if len(ch) != 1 or not ch[0].isdigit() or int(ch[0]) >= len(det):
+            return None
+        return (det[int(ch[0])]["pass"], det[int(ch[0])]["relaxed"])
+
+    g, gskip = [], []
+    for i in insts:
+        if i["family"] != "gms":
+            continue
+        if chosen_pass(i, "lmi") != chosen_pass(i, "lmi_openblas"):
+            gskip.append(i["name"])
+            continue
+        g.append((i["name"], ratio(i["pairs"], "lmi/lmi_openblas", "solver_chosen_s")))
+    g = [r for r in g if r[1] is not None]
     if rows:
         bad = [f"{n} {r:.3g}×" for n, r in rows if r > 1.5]
         worst = max(rows, key=lambda r: r[1])
+        gd = ""
+        if g:
+            gw = max(g, key=lambda r: r[1])
+            gbad = [f"{n} {r:.3g}×" for n, r in g if r > 1.5]
+            gd = (f". GMS, chosen attempt alone: worst {gw[0]} {gw[1]:.3g}×"
+                  + (f"; over: {', '.join(gbad)}" if gbad else ""))
+        if gskip:
+            gd += (f" (left out: {', '.join(gskip)}, where the two builds report different attempts, "
+                   "so their times are not comparable)")
+            bad += gbad
         add("pure-Rust BLAS/LAPACK ≤ 1.5× system OpenBLAS (solver time)", not bad,
-            f"worst {worst[0]}: {worst[1]:.3g}×" + (f"; over: {', '.join(bad)}" if bad else ""))
+            f"lyap/hinf/disk_hinf, all attempts: worst {worst[0]}: {worst[1]:.3g}×"
+            + (f"; over: {', '.join(bad)}" if bad else "") + gd)
     else:
         add("pure-Rust BLAS/LAPACK ≤ 1.5× system OpenBLAS", None, "not measured in this run (`--openblas` not given)")
     return out
@@ -248,11 +279,13 @@ def main():
     w("## Command\n")
     w("```sh\nbench/run.sh --quick            # small and medium sizes, 3 paired repetitions\n"
       "bench/run.sh --full             # every size (lyap n = 100, 150 and hinf n = 80 take minutes per solve)\n"
-      "bench/run.sh --quick --openblas # also build `lmi --features openblas` (apt-get libopenblas-dev) and compare\n```\n")
+      "bench/run.sh --quick --openblas # also build `lmi --features openblas` (apt-get libopenblas-dev libgfortran-12-dev) and compare\n```\n")
+    w(f"This run: `{res.get('command', '?')}`" + (f", resumed with `{res['resumed']}`" if res.get("resumed") else "")
+      + f"; finished {res.get('finished', '?')}.\n")
     w("`run.sh` creates `bench/.venv` with the pinned peers (`bench/requirements.txt`), builds "
       "`lmi` and `gms-bench` in release, writes `bench/data/gms_n*.json` (`bench/gms_data.py`), runs "
       "`bench/harness.py` and then this report. Options of the harness: `python bench/harness.py --help` "
-      "(`--repeats`, `--timeout`, `--families`, `--tools`, `--only`).\n")
+      "(`--repeats`, `--timeout`, `--families`, `--tools`, `--only`, `--no-sim`, `--resume`).\n")
     w("## Machine and run\n")
     load = m.get("loadavg_at_start")
     w(f"- {m['nproc']} cores, {m['cpu']}, {m['platform']}; date {m['date']}.")
@@ -288,7 +321,7 @@ def main():
       "answer does not verify or fails the optimality check in original units, a rescaling from the "
       "solution, then unscaled, then the same with relaxed gap tolerances), i.e. every Clarabel run the "
       "user waits for; **iters** is likewise the total, with the attempt count and the chosen attempt's "
-      "iterations where more than one ran (per-attempt breakdown in the GMS section). The per-pair "
+      "iterations where more than one ran (per-attempt breakdown below the stage table of each family where it happens). The per-pair "
       "ratio tables also give the chosen attempt alone against the peer's single solve.")
     w("- **peak MB**: the child's `ru_maxrss` (for Python including the interpreter and imported modules).")
     w("- **rel. diff**: (objective − reference)/|reference|, the reference being the instance's `hinf_norm` "
