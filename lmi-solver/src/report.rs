@@ -18,6 +18,9 @@
 //!                                // residual, in original units (of the optimum
 //!                                // before centring); null: no objective/point
 //!   "optimal": bool | null,      // optimality_gap <= verify::OPTIMALITY_REL_TOL
+//!   "likely_cause": string | null, // when a point did not verify: the violated
+//!                                // constraints and a diagnosis (margin, stalled
+//!                                // solver, scaling); see report::likely_cause
 //!   "variables": { name: number (scalar) | [[number, ...], ...] (rows) },
 //!                                // sorted by name; {} when there is no primal point
 //!   "constraints": [ {           // the ORIGINAL constraints, in source order
@@ -182,6 +185,72 @@ fn evidence_numbers(c: &ConstraintCheck) -> String {
     }
 }
 
+/// A plain-words diagnosis of an answer that did not verify, from the evidence: the
+/// size of the violations against the margins and tolerances, the coefficient range,
+/// and what the solver attempts ended with. `None` when the answer verified or there
+/// is no point.
+pub fn likely_cause(outcome: &Outcome) -> Option<String> {
+    let v = outcome.verification.as_ref()?;
+    if v.verified {
+        return None;
+    }
+    let violated: Vec<&ConstraintCheck> = v
+        .constraints
+        .iter()
+        .filter(|c| !c.verdict.holds())
+        .collect();
+    if violated.is_empty() {
+        return Some("the objective recomputed at the point disagrees with the solver's: an inaccurate solve".into());
+    }
+    let names: Vec<&str> = violated.iter().map(|c| c.name.as_str()).collect();
+    let near_margin = violated.iter().all(|c| match (&c.evidence, c.verdict) {
+        (
+            Evidence::Lmi {
+                margin: Some(mu),
+                min_eig,
+                ..
+            },
+            _,
+        ) => *min_eig > -*mu,
+        _ => false,
+    });
+    let ratio = outcome
+        .compiled
+        .conic
+        .a_val
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+            let a = v.abs();
+            if a > 0.0 {
+                (lo.min(a), hi.max(a))
+            } else {
+                (lo, hi)
+            }
+        });
+    let badly_scaled = ratio.1 / ratio.0 > 1e8;
+    let all_stalled = outcome
+        .strategy
+        .attempts
+        .iter()
+        .all(|a| a.status != crate::Status::Solved);
+    let mut why = Vec::new();
+    if near_margin {
+        why.push("every violation is smaller than the strict margin: the problem looks feasible without margin but not with it (near-infeasibility); try a smaller `margin`, or find the boundary with `lmi bisect`".to_string());
+    } else if all_stalled {
+        why.push("no solver attempt converged to its tolerances (see the solver strategy below): the problem is near-infeasible or numerically hard at this data".to_string());
+    }
+    if badly_scaled {
+        why.push(format!(
+            "the compiled coefficients span {:.1e} (rescaling was tried, see the attempts)",
+            ratio.1 / ratio.0
+        ));
+    }
+    if why.is_empty() {
+        why.push("the solver's point violates the constraints beyond tolerance although it reported convergence: an inaccurate solve".to_string());
+    }
+    Some(format!("{} violated; {}", names.join(", "), why.join("; ")))
+}
+
 fn ms(s: f64) -> String {
     format!("{:.3} ms", s * 1e3)
 }
@@ -213,6 +282,9 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
         None => "no (no primal point to check)".to_string(),
     };
     let _ = writeln!(out, "verified: {verified}");
+    if let Some(cause) = likely_cause(outcome) {
+        let _ = writeln!(out, "likely cause: {cause}");
+    }
     if let (Some(o), Some(sol)) = (&problem.objective, &outcome.solution)
         && let Some(val) = sol.objective
     {
@@ -393,6 +465,7 @@ struct JsonReport<'a> {
     objective: Option<f64>,
     optimality_gap: Option<f64>,
     optimal: Option<bool>,
+    likely_cause: Option<String>,
     variables: BTreeMap<&'a str, serde_json::Value>,
     constraints: Vec<JsonConstraint<'a>>,
     solver: JsonSolver,
@@ -584,6 +657,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
             .as_ref()
             .and_then(|o| finite(o.rel_gap)),
         optimal: outcome.strategy.chosen().optimality.as_ref().map(|o| o.ok),
+        likely_cause: likely_cause(outcome),
         variables,
         constraints,
         solver: JsonSolver {
