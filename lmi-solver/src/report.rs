@@ -18,6 +18,7 @@
 //!                                // residual, in original units (of the optimum
 //!                                // before centring); null: no objective/point
 //!   "optimal": bool | null,      // optimality_gap <= verify::OPTIMALITY_REL_TOL
+//!                                // (x strategy::RELAX_GAP for a relaxed attempt)
 //!   "likely_cause": string | null, // when a point did not verify: the violated
 //!                                // constraints and a diagnosis (margin, stalled
 //!                                // solver, scaling); see report::likely_cause
@@ -306,19 +307,22 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             })
             .unwrap_or_default();
         let _ = writeln!(out, "objective: {sense} {}{check}", fmt_num(val));
-        if let Some(o) = &outcome.strategy.chosen().optimality {
+        let chosen = outcome.strategy.chosen();
+        if let Some(o) = &chosen.optimality {
+            let conic = &outcome.compiled.conic;
             let _ = writeln!(
                 out,
-                "optimality: relative gap {} in original units (primal {}, projected dual {}; tolerance {}): {}",
+                "optimality: relative gap {} in original units (primal {}, projected dual {}; tolerance {}{}): {}",
                 fmt_num(o.rel_gap),
-                fmt_num(
-                    outcome.compiled.conic.obj_sign * o.primal + outcome.compiled.conic.obj_const
-                ),
-                fmt_num(
-                    outcome.compiled.conic.obj_sign * o.dual + outcome.compiled.conic.obj_const
-                ),
-                fmt_num(crate::verify::OPTIMALITY_REL_TOL),
-                if o.ok {
+                fmt_num(conic.obj_sign * o.primal + conic.obj_const),
+                fmt_num(conic.obj_sign * o.dual + conic.obj_const),
+                fmt_num(chosen.optimality_tol()),
+                if chosen.relaxed {
+                    ", relaxed with the gap tolerances"
+                } else {
+                    ""
+                },
+                if chosen.optimal() {
                     "optimal to tolerance"
                 } else {
                     "NOT shown optimal to tolerance"
@@ -656,7 +660,10 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
             .optimality
             .as_ref()
             .and_then(|o| finite(o.rel_gap)),
-        optimal: outcome.strategy.chosen().optimality.as_ref().map(|o| o.ok),
+        optimal: {
+            let c = outcome.strategy.chosen();
+            c.optimality.as_ref().map(|_| c.optimal())
+        },
         likely_cause: likely_cause(outcome),
         variables,
         constraints,

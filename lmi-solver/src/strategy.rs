@@ -10,20 +10,24 @@
 //!    when the data are already balanced: the scaling is the identity);
 //! 2. when the answer has a primal point that does not verify: **solution pass**,
 //!    the same problem in the units of that point ([`scale::from_solution`]);
-//! 3. when neither verifies: the **unscaled** problem;
-//! 4. when every attempt stalled (`AlmostSolved`, `InsufficientProgress`,
-//!    `NumericalError`, `MaxIterations`): the same forms again, best first, with the
-//!    duality-gap tolerances relaxed by [`RELAX_GAP`]. Interior-point methods on
-//!    badly conditioned LMIs often stall in the last digits of the gap while the
-//!    point is already feasible; the verification is unchanged, and the report shows
-//!    the primal and dual objectives, so the optimality actually reached is visible.
+//! 3. when every attempt so far stalled (`AlmostSolved`, `InsufficientProgress`,
+//!    `NumericalError`, `MaxIterations`): the same scaled forms again, the solution
+//!    pass first, with the duality-gap tolerances relaxed by [`RELAX_GAP`];
+//! 4. when none is accepted: the **unscaled** problem (and, if it stalls, relaxed).
+//!
+//! Relaxed attempts: interior-point methods on badly conditioned LMIs often stall in
+//! the last digits of the gap while the point is already feasible. The verification
+//! is unchanged; the optimality check is held to the same relaxation (its tolerance
+//! times [`RELAX_GAP`]), and the report shows the gap reached, so the optimality
+//! actually obtained is visible.
 //!
 //! The first attempt that verifies and passes the optimality check in original units
 //! ([`verify::check_optimality`]; a scaled solve meets its tolerances in scaled
 //! units, which can hide a poor dual in the original ones), or that ends with a
 //! valid infeasibility or unboundedness certificate, is taken; otherwise the best one by
 //! [`Attempt::rank`]. Every attempt is verified against the ORIGINAL constraints,
-//! never against the scaled data. `scaling = none` makes one unscaled attempt.
+//! never against the scaled data. `scaling = none` makes one unscaled attempt (and a
+//! relaxed one if it stalls).
 //!
 //! Centring (`centre = τ > 0`, only after a verified optimal solve of a problem
 //! with an objective and strict constraints): the problem gets one more unknown
@@ -94,9 +98,16 @@ pub struct Attempt {
 }
 
 impl Attempt {
-    /// The optimality evidence passed (or there is no objective).
+    /// The optimality evidence passed (or there is no objective), at the check's
+    /// tolerance, times [`RELAX_GAP`] for relaxed attempts.
     pub fn optimal(&self) -> bool {
-        self.optimality.as_ref().is_none_or(|o| o.ok)
+        let tol = self.optimality_tol();
+        self.optimality.as_ref().is_none_or(|o| o.rel_gap <= tol)
+    }
+
+    /// The tolerance [`Attempt::optimal`] applies.
+    pub fn optimality_tol(&self) -> f64 {
+        verify::OPTIMALITY_REL_TOL * if self.relaxed { RELAX_GAP } else { 1.0 }
     }
 
     /// Ordering of attempts, best last: verified, then optimality evidence, then a
@@ -348,6 +359,35 @@ fn evaluate(
     })
 }
 
+/// When no attempt so far is accepted and every one stalled, re-runs `forms` (latest
+/// first) with relaxed gap tolerances until one is accepted (feasibility tolerance
+/// unchanged; the verification is the same).
+fn relaxed_round(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    settings: &SolverSettings,
+    forms: &[(Pass, Option<Scaling>)],
+    tried: &mut Vec<Evaluated>,
+) -> Result<(), SolveError> {
+    if tried.iter().any(|e| e.attempt.accept()) || !tried.iter().all(|e| stalled(e.raw.status)) {
+        return Ok(());
+    }
+    for (pass, sc) in forms.iter().rev() {
+        tried.push(evaluate(
+            problem,
+            compiled,
+            settings,
+            *pass,
+            sc.as_ref(),
+            true,
+        )?);
+        if tried.last().is_some_and(|e| e.attempt.accept()) {
+            break;
+        }
+    }
+    Ok(())
+}
+
 /// The solver stopped short of its tolerances without a verdict on feasibility.
 fn stalled(s: Status) -> bool {
     matches!(
@@ -401,6 +441,9 @@ pub fn solve_with_strategy(
             }
         }
     }
+    // Every scaled form stalled short of its gap tolerance: the same forms again with
+    // the gap tolerances relaxed, the later (solution) pass first.
+    relaxed_round(problem, compiled, settings, &scalings, &mut tried)?;
     if !accepted(&tried) {
         tried.push(evaluate(
             problem,
@@ -410,34 +453,13 @@ pub fn solve_with_strategy(
             None,
             false,
         )?);
-        scalings.push((Pass::Unscaled, None));
-    }
-    // The solver stalled short of its gap tolerance on every form: the same forms
-    // again, best first, with the gap tolerances relaxed (feasibility tolerance
-    // unchanged; the verification is the same).
-    if !accepted(&tried) && tried.iter().all(|e| stalled(e.raw.status)) {
-        let mut order: Vec<usize> = (0..scalings.len()).collect();
-        order.sort_by(|&a, &b| {
-            tried[b]
-                .attempt
-                .rank()
-                .partial_cmp(&tried[a].attempt.rank())
-                .unwrap_or(std::cmp::Ordering::Equal)
-        });
-        for k in order {
-            let (pass, sc) = scalings[k].clone();
-            tried.push(evaluate(
-                problem,
-                compiled,
-                settings,
-                pass,
-                sc.as_ref(),
-                true,
-            )?);
-            if accepted(&tried) {
-                break;
-            }
-        }
+        relaxed_round(
+            problem,
+            compiled,
+            settings,
+            &[(Pass::Unscaled, None)],
+            &mut tried,
+        )?;
     }
     let chosen = match tried.iter().position(|e| e.attempt.accept()) {
         Some(k) => k,
