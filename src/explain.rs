@@ -6,7 +6,7 @@
 //!
 //! Input: the IR and solver settings. Output: [`Conflict`]. Each test is a feasibility
 //! problem (no objective) on a subset; "feasible" is trusted only when the solution
-//! verifies, and a subset reported feasible whose point fails verification is recorded
+//! verifies, "infeasible" only when the solver's certificate checks out, and a subset reported feasible whose point fails verification is recorded
 //! as an inconsistency of the solver's verdicts.
 
 use lmi_dsl::ir::LmiProblem;
@@ -55,7 +55,11 @@ fn test(p: &LmiProblem, keep: &[bool], settings: &SolverSettings, solves: &mut u
     let q = subset(p, keep);
     match lmi_solver::run(&q, settings) {
         Ok(o) => match o.status().class() {
-            StatusClass::Infeasible => Verdict::Infeasible,
+            // "Infeasible" is trusted when the certificate checks out (see
+            // `lmi_solver::verify::check_certificate`).
+            StatusClass::Infeasible if o.certificate_check.as_ref().is_some_and(|c| c.valid) => {
+                Verdict::Infeasible
+            }
             StatusClass::Solved if o.verified() => Verdict::Feasible,
             _ => Verdict::Unknown,
         },
