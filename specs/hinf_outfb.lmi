@@ -11,8 +11,9 @@
 // Expected result: g equals the optimal H-infinity norm gamma* from the two-Riccati
 // characterisation (Doyle, Glover, Khargonekar & Francis 1989), approached from above;
 // tests/data/plants/*.json store gamma* computed with SLICOT (see its README) and the
-// tests compare to 1e-5 relative. The default data is a double integrator with
-// regular D12, D21 (plant `double_integrator` in tests/data/plants).
+// tests compare to 1e-5 relative (tests/reuse_designs.rs, which lists the plants that do
+// not reach it and why). The default data is a double integrator with regular D12, D21;
+// it is not one of the stored plants (measured optimum: g = 2.613127).
 param A = [0, 1; 0, 0];
 param B1 = [0, 0; 1, 0];
 param B2 = [0; 1];

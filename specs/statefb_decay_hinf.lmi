@@ -9,6 +9,15 @@
 // H-infinity norm (one-Riccati characterisation, Doyle et al. 1989), stored as
 // `hinf_sf_opt` in tests/data/plants/*.json; for alpha > 0 it is larger and the
 // recovered K = W Y^-1 is verified to place all poles left of -alpha.
+// Centring: with the default data (double integrator, w1 entering with u, z = (x1, u))
+// the optimum g = 1 is an infimum that no finite gain attains. At DC, x1' = x2 = 0 and
+// x2' = w1 + u = 0 force u = -w1 for every stabilising K, so ||T||_inf >= 1, and the
+// norm tends to 1 only as the gain grows without bound: the plain optimum recovers
+// K ~ -[4.7e6, 8.1e6] (a pole at -8e6), whose closed-loop H-infinity norm cannot even be
+// certified by the Hamiltonian check. `centre = 1e-2` re-solves within 1 % of the
+// optimum (g <= 1.01) maximising the strict margins: K ~ -[139, 237], closed-loop norm
+// 1.0023 < 1.01, verified in original coordinates. The report shows both the optimum
+// and the centred g; `--option centre=0` gives the plain optimum.
 param A = [0, 1; 0, 0];
 param B1 = [0, 0; 1, 0];
 param B2 = [0; 1];
@@ -18,6 +27,7 @@ param D12 = [0; 1];
 param alpha = 0.5;
 
 option margin = 1e-7;
+option centre = 1e-2;
 
 synth K: statefb(A, B2) vars (Y, W);
 var g: scalar;
