@@ -222,10 +222,10 @@ def targets(res):
             gbad = [f"{n} {r:.3g}×" for n, r in g if r > 1.5]
             gd = (f". GMS, chosen attempt alone: worst {gw[0]} {gw[1]:.3g}×"
                   + (f"; over: {', '.join(gbad)}" if gbad else ""))
+            bad += gbad
         if gskip:
             gd += (f" (left out: {', '.join(gskip)}, where the two builds report different attempts, "
                    "so their times are not comparable)")
-            bad += gbad
         add("pure-Rust BLAS/LAPACK ≤ 1.5× system OpenBLAS (solver time)", not bad,
             f"lyap/hinf/disk_hinf, all attempts: worst {worst[0]}: {worst[1]:.3g}×"
             + (f"; over: {', '.join(bad)}" if bad else "") + gd)
@@ -282,6 +282,17 @@ def main():
       "bench/run.sh --quick --openblas # also build `lmi --features openblas` (apt-get libopenblas-dev libgfortran-12-dev) and compare\n```\n")
     w(f"This run: `{res.get('command', '?')}`" + (f", resumed with `{res['resumed']}`" if res.get("resumed") else "")
       + f"; finished {res.get('finished', '?')}.\n")
+    for rr in res.get("reruns", []):
+        fams = ", ".join(rr["families"])
+        load = rr.get("loadavg_at_start")
+        w(f"Re-run of the {fams} famil{'ies' if len(rr['families']) > 1 else 'y'} afterwards"
+          + (f", with `lmi` built from commit {rr['commit']}" if rr.get("commit") else "")
+          + f": `{rr.get('command', '?')}`; finished {rr.get('finished', '?')}"
+          + (f"; load average at its start {', '.join(f'{x:.1f}' for x in load)}" if load else "")
+          + f". Its instances ({', '.join(rr['instances'])}) replace the first run's in "
+          "`bench/out/results.json` (merged by `bench/merge_rerun.py`, the first run kept in "
+          f"`bench/out/{rr.get('backup', '?')}`); every other family is from the first run, not re-run."
+          + (f" {rr['note']}" if rr.get("note") else "") + "\n")
     w("`run.sh` creates `bench/.venv` with the pinned peers (`bench/requirements.txt`), builds "
       "`lmi` and `gms-bench` in release, writes `bench/data/gms_n*.json` (`bench/gms_data.py`), runs "
       "`bench/harness.py` and then this report. Options of the harness: `python bench/harness.py --help` "
