@@ -683,8 +683,9 @@ pub struct HinfNorm {
 
 /// The relative gap at which the H∞ iteration stops: it tests γ = (1 + HINF_REL_TOL)·γ_lb.
 pub const HINF_REL_TOL: f64 = 1e-10;
-/// The relative margin of the final Hamiltonian check in [`hinf_norm`].
-pub const HINF_CHECK_REL: f64 = 1e-8;
+/// The relative margins of the final Hamiltonian check in [`hinf_norm`], tightest
+/// first.
+pub const HINF_CHECK_LEVELS: [f64; 3] = [1e-8, 1e-7, 1e-6];
 /// An eigenvalue λ of H(γ) counts as imaginary when
 /// |Re λ| ≤ IMAG_REL_TOL·|λ| + IMAG_ABS_TOL·‖H‖_F.
 pub const IMAG_REL_TOL: f64 = 1e-8;
@@ -862,8 +863,9 @@ fn confirmed_frequencies(
 ///    eigenvalues jω₁ < … < jω_k bound the frequency intervals where some singular
 ///    value exceeds γ; set γ_lb to the largest σ_max(G(jω)) over the ωᵢ and the
 ///    midpoints (ωᵢ + ωᵢ₊₁)/2, and repeat.
-/// 3. Confirm: H(γ_lb·(1 + 1e-8)) has no imaginary eigenvalue (else
-///    [`NumError::HinfUnconfirmed`]).
+/// 3. Confirm: H(γ_lb·(1 + ε)) has no imaginary eigenvalue for ε = 1e-8, else 1e-7,
+///    else 1e-6 (else [`NumError::HinfUnconfirmed`]); the certified upper bound
+///    γ_lb·(1 + ε) is reported with the norm.
 ///
 /// The system is first balanced by a diagonal similarity (see `balance`), and an
 /// eigenvalue detected on the axis at jω counts only when γ is a singular value of
@@ -983,13 +985,23 @@ pub fn hinf_norm(a: &Matrix, b: &Matrix, c: &Matrix, d: &Matrix) -> Result<HinfN
         }
     }
 
-    // Step 3: the certificate.
-    let gamma_c = lb * (1.0 + HINF_CHECK_REL);
-    let detected = imaginary_frequencies(&hamiltonian(&af, &bf, &cf, &df, gamma_c)?)?;
-    if !confirmed_frequencies(&af, &bf, &cf, &df, gamma_c, detected)?.is_empty() {
+    // Step 3: the certificate, at γ_lb·(1 + 1e-8), else at the looser levels of
+    // HINF_CHECK_LEVELS (on stiff closed loops the Hamiltonian's eigenvalues near the
+    // axis carry rounding errors above 1e-8 relative; the upper bound then says how
+    // tight the certificate is).
+    let mut gamma_c = f64::NAN;
+    for rel in HINF_CHECK_LEVELS {
+        let g = lb * (1.0 + rel);
+        let detected = imaginary_frequencies(&hamiltonian(&af, &bf, &cf, &df, g)?)?;
+        if confirmed_frequencies(&af, &bf, &cf, &df, g, detected)?.is_empty() {
+            gamma_c = g;
+            break;
+        }
+    }
+    if gamma_c.is_nan() {
         return Err(NumError::HinfUnconfirmed {
             value: lb,
-            gamma: gamma_c,
+            gamma: lb * (1.0 + HINF_CHECK_LEVELS[HINF_CHECK_LEVELS.len() - 1]),
         });
     }
     Ok(HinfNorm {
