@@ -117,8 +117,9 @@ impl Design {
 enum Fail {
     /// The optimum is more than [`TOL`] away from the Riccati optimum.
     Optimum,
-    /// The optimum did not verify against the original constraints (so centring was
-    /// skipped and the unverified point is what is reported).
+    /// The reported point does not verify against the original constraints: neither the
+    /// optimum nor its centred re-solve (centring also runs from an unverified optimum
+    /// and is adopted when its point verifies).
     Unverified,
     /// The controller could not be recovered (Eq. (37): I − PQ singular to working
     /// precision).
@@ -154,8 +155,8 @@ use Fail::{Norm, Optimum, Recovery, Unstable, Unverified};
 // eigenvalue of the scaled strict LMI, which must be ≥ margin 1e-7 (> 0 at the least).
 // The margin and tolerance variations quoted were measured with `lmi solve --option`.
 // Every unverified case was tried in all strategy passes (data, solution, unscaled, and
-// with relaxed gap tolerances when they stalled); centring only runs after a verified
-// optimum, so it could not help there.
+// with relaxed gap tolerances when they stalled), and centring was tried from the
+// unverified point (its re-solve did not verify either where `Unverified` is listed).
 const HARD: &[Hard] = &[
     // H∞: the optimum verifies and the controller checks pass, but γ is high.
     Hard {
@@ -216,15 +217,6 @@ const HARD: &[Hard] = &[
                 1654 from strongly unstable, weakly controllable modes (README).",
     },
     Hard {
-        plant: "rand_dgkf_n6",
-        design: Hinf,
-        rel: 4.9e-7,
-        fails: &[Unverified],
-        cause: "γ is within 4.8e-7 and the controller checks pass, but all three passes end with \
-                `perf` λ = -1.4e-8 at best, against margin 1e-7 (entries 2.2e3, cond(I-PQ) \
-                1.4e12). Centring needs a verified optimum, so it is skipped.",
-    },
-    Hard {
         plant: "rand_dgkf_n8",
         design: Hinf,
         rel: 1.3e-5,
@@ -270,11 +262,12 @@ const HARD: &[Hard] = &[
         plant: "rand_dgkf_n8",
         design: H2,
         rel: 1.1e-2,
-        fails: &[Optimum, Unverified],
+        fails: &[Optimum],
         cause: "every pass ends NumericalError (also relaxed); at the best point `lyap` λ = \
                 -3.6e-6 and `gram` λ = -2.2e-6, residual term 1.2e3, sqrt(tr Z) 1.06e-2 above H2*. \
-                The recovered controller is stable with H2 norm 135.364, 2.2e-4 above H2*, below \
-                its bound 136.768.",
+                Centring from that unverified point returns a verified design (cond(I-PQ) 2.6e5) \
+                whose controller is stable with H2 norm 135.392, 4.3e-4 above H2*, below its \
+                bound 136.767: the design is good, the optimum is not pinned.",
     },
     Hard {
         plant: "rand_dgkf_n15",
@@ -293,7 +286,7 @@ const HARD: &[Hard] = &[
         fails: &[Unverified],
         cause: "the data, solution and unscaled passes stall (AlmostSolved); relaxed, the data \
                 pass ends Solved. None verifies: `gram` λ = -8.8e-10 against margin 1e-7 (entries \
-                2.4e3), so centring is skipped. sqrt(tr Z) is 4.74e-6 high and the controller \
+                2.4e3); the centred re-solve does not verify either. sqrt(tr Z) is 4.74e-6 high and the controller \
                 checks (H2 norm 15.8253954 <= 15.8254705).",
     },
     Hard {
@@ -302,7 +295,7 @@ const HARD: &[Hard] = &[
         rel: 1.4e-6,
         fails: &[Unverified],
         cause: "all passes end Solved, none verifies: `gram` λ = -6.7e-7 against margin 1e-7 \
-                (entries 9.4e3, |x| <= 9.4e3), so centring is skipped. sqrt(tr Z) is 1.31e-6 high \
+                (entries 9.4e3, |x| <= 9.4e3); the centred re-solve does not verify either. sqrt(tr Z) is 1.31e-6 high \
                 and the controller checks.",
     },
     Hard {
@@ -311,8 +304,7 @@ const HARD: &[Hard] = &[
         rel: 9.4e-6,
         fails: &[Unverified],
         cause: "n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
-                none verifies (`gram` λ = -1.7e-7 against margin 1e-7, entries 1.2e3), so centring \
-                is skipped. sqrt(tr Z) is 9.31e-6 high and the controller checks (7.210429 <= \
+                none verifies (`gram` λ = -1.7e-7 against margin 1e-7, entries 1.2e3); the centred re-solve does not verify either. sqrt(tr Z) is 9.31e-6 high and the controller checks (7.210429 <= \
                 7.210492).",
     },
 ];

@@ -64,7 +64,8 @@
 //!                 "chosen": int,     // index of the reported attempt
 //!                 "centring": null | { "tau", "optimum", "objective",
 //!                                      "margin_gain": number | null,
-//!                                      "adopted": bool, "skipped": string | null } },
+//!                                      "adopted": bool, "optimum_verified": bool,
+//!                                      "skipped": string | null } },
 //!   "notes": [string]
 //! }
 //! ```
@@ -498,6 +499,7 @@ struct JsonCentring {
     objective: Option<f64>,
     margin_gain: Option<f64>,
     adopted: bool,
+    optimum_verified: bool,
     skipped: Option<&'static str>,
 }
 
@@ -720,6 +722,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
                     objective: finite(c.objective),
                     margin_gain: finite(c.margin_gain),
                     adopted: c.adopted,
+                    optimum_verified: c.optimum_verified,
                     skipped: c.skipped,
                 }),
             }

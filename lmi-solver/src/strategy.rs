@@ -29,11 +29,12 @@
 //! never against the scaled data. `scaling = none` makes one unscaled attempt (and a
 //! relaxed one if it stalls).
 //!
-//! Centring (`centre = τ > 0`, only after a verified optimal solve of a problem
-//! with an objective and strict constraints): the problem gets one more unknown
+//! Centring (`centre = τ > 0`, for a problem with an objective and strict
+//! constraints whose solve returned a point, verified or not): the problem gets one more unknown
 //! `t`, every strict cone becomes `M − (μ + t)·D ⪰ 0`, the objective is bounded by
-//! `qᵀx ≤ f* + τ·max(1, |f*|)` and `t ≤ 1`, and `t` is maximised. The centred
-//! point replaces the optimum only when it verifies; both objectives are reported.
+//! `qᵀx ≤ f* + τ·max(1, |f*|)` (f* the user-sense optimum) and `t ≤ 1`, and `t` is
+//! maximised. The centred point replaces a verified optimum when it verifies with
+//! `t > 0`, an unverified one whenever it verifies; both objectives are reported.
 
 use lmi_dsl::ir::LmiProblem;
 
@@ -153,6 +154,9 @@ pub struct Centring {
     pub iterations: u32,
     /// The centred point verified and replaced the optimum.
     pub adopted: bool,
+    /// The optimum itself verified (when it did not, a verified centred point is
+    /// adopted whatever its margin gain).
+    pub optimum_verified: bool,
     /// Why centring was not applied, when it was not.
     pub skipped: Option<&'static str>,
 }
@@ -245,10 +249,14 @@ impl Strategy {
                     crate::text::fmt_num(c.margin_gain),
                     c.status.raw_name(),
                     c.iterations,
-                    if c.adopted {
-                        "the centred design is reported"
-                    } else {
-                        "the centred point did not verify; the optimum is reported"
+                    match (c.adopted, c.optimum_verified) {
+                        (true, true) => "the centred design is reported",
+                        (true, false) => {
+                            "the optimum did not verify; the centred design, which does, is reported"
+                        }
+                        (false, _) => {
+                            "the centred point did not verify or gained no margin; the optimum is reported"
+                        }
                     }
                 ),
             });
@@ -584,6 +592,7 @@ fn centre(
         status: out.raw.status,
         iterations: 0,
         adopted: false,
+        optimum_verified: false,
         skipped: None,
     };
     let has_strict = compiled.provenance.cones.iter().any(|o| o.margin.is_some());
@@ -591,18 +600,19 @@ fn centre(
         Some("the problem has no objective")
     } else if !has_strict {
         Some("the problem has no strict constraint whose margin could grow")
-    } else if !(out.raw.status == Status::Solved
-        && out.verification.as_ref().is_some_and(|v| v.verified))
-    {
-        Some("the optimum is not a verified solution")
+    } else if out.solution.is_none() || !out.raw.status.has_primal_point() {
+        Some("the solve returned no point to centre")
     } else {
         None
     };
+    c.optimum_verified = out.verification.as_ref().is_some_and(|v| v.verified);
     if c.skipped.is_some() {
         out.strategy.centring = Some(c);
         return Ok(());
     }
-    let bound = fstar + tau * fstar.abs().max(1.0);
+    // The allowance in the user's units (the conic objective differs by sign and
+    // constant only).
+    let bound = fstar + tau * user(fstar).abs().max(1.0);
     let cp = centring_problem(conic, compiled, bound);
     // The centring problem in the units that produced the optimum: the same
     // factors, `t` unscaled, the objective row normalised.
@@ -653,8 +663,11 @@ fn centre(
             settings,
             problem.objective.as_ref().map(|_| user(qx)),
         );
-        if verification.verified && c.margin_gain > 0.0 {
+        // A verified optimum is replaced only by a point with more margin; an optimum
+        // that did not verify by any centred point that does.
+        if verification.verified && (c.margin_gain > 0.0 || !c.optimum_verified) {
             c.adopted = true;
+            raw.status = raw_c.status;
             out.raw = raw;
             out.solution = Some(solution);
             out.verification = Some(verification);
