@@ -9,6 +9,12 @@
 //! conflicting constraints are named (see `explain`). Quasi-convex objectives (a
 //! maximal decay rate, a minimal γ) are bisected the same way through the param that
 //! bounds them.
+//!
+//! [`Boundary::Verified`] (`--boundary verified`) bisects instead between "verified"
+//! and "not verified" (any other outcome, certified or not): the boundary of what the
+//! tool can verify, which is what a user needs when the solver returns points that fail
+//! verification near the boundary instead of certificates. The report says which kind
+//! of boundary it found; conflicts are only named at a certified infeasible end.
 
 use lmi_dsl::ParamSource;
 use lmi_dsl::affine::fmt_num;
@@ -16,6 +22,16 @@ use lmi_solver::solve::StatusClass;
 
 use crate::explain::{self, Conflict};
 use crate::pipeline;
+
+/// Which boundary [`bisect`] looks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Boundary {
+    /// Verified feasible against certified infeasible (the default).
+    #[default]
+    Certified,
+    /// Verified feasible against everything else.
+    Verified,
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
@@ -29,6 +45,8 @@ pub struct Probe {
     /// `None`: neither verified feasible nor certified infeasible.
     pub side: Option<Side>,
     pub status: String,
+    /// The solver's infeasibility certificate checked out at this probe.
+    pub certified_infeasible: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -41,6 +59,7 @@ pub struct Bisection {
     pub conflict: Option<Conflict>,
     /// Why the bisection stopped early, if it did.
     pub stopped: Option<String>,
+    pub boundary: Boundary,
 }
 
 fn probe(
@@ -50,6 +69,7 @@ fn probe(
     param: &str,
     value: f64,
     options: &[String],
+    boundary: Boundary,
 ) -> Result<Probe, String> {
     let mut ps = params.to_vec();
     ps.push(ParamSource::Set {
@@ -59,12 +79,19 @@ fn probe(
     match pipeline::solve_text(name, text, &ps, options) {
         Ok(run) => {
             let class = run.outcome.status().class();
-            let side = match class {
-                StatusClass::Solved if run.exit_code() == 0 => Some(Side::Feasible),
-                StatusClass::Infeasible => Some(Side::Infeasible),
+            let certified_infeasible = class == StatusClass::Infeasible
+                && run
+                    .outcome
+                    .certificate_check
+                    .as_ref()
+                    .is_some_and(|c| c.valid);
+            let side = match (class, boundary) {
+                (StatusClass::Solved, _) if run.exit_code() == 0 => Some(Side::Feasible),
+                (StatusClass::Infeasible, Boundary::Certified) => Some(Side::Infeasible),
+                (_, Boundary::Verified) => Some(Side::Infeasible),
                 _ => None,
             };
-            let status = if side.is_none() && class == StatusClass::Solved {
+            let status = if run.exit_code() != 0 && class == StatusClass::Solved {
                 "solved but not verified".to_string()
             } else {
                 class.as_str().to_string()
@@ -73,6 +100,7 @@ fn probe(
                 value,
                 side,
                 status,
+                certified_infeasible,
             })
         }
         Err(pipeline::RunFailure::Input(c)) => Err(format!(
@@ -103,6 +131,7 @@ pub fn bisect(
     tol: f64,
     options: &[String],
     explain: bool,
+    boundary: Boundary,
 ) -> Result<Bisection, String> {
     let mut b = Bisection {
         param: param.to_string(),
@@ -110,9 +139,10 @@ pub fn bisect(
         bracket: None,
         conflict: None,
         stopped: None,
+        boundary,
     };
-    let pl = probe(name, text, params, param, lo, options)?;
-    let ph = probe(name, text, params, param, hi, options)?;
+    let pl = probe(name, text, params, param, lo, options, boundary)?;
+    let ph = probe(name, text, params, param, hi, options, boundary)?;
     b.probes.push(pl.clone());
     b.probes.push(ph.clone());
     let (Some(sl), Some(sh)) = (pl.side, ph.side) else {
@@ -142,7 +172,7 @@ pub fn bisect(
             break;
         }
         let mid = 0.5 * (feas + infeas);
-        let p = probe(name, text, params, param, mid, options)?;
+        let p = probe(name, text, params, param, mid, options, boundary)?;
         b.probes.push(p.clone());
         match p.side {
             Some(Side::Feasible) => feas = mid,
@@ -158,7 +188,13 @@ pub fn bisect(
         }
     }
     b.bracket = Some((feas, infeas));
-    if explain {
+    let outside_certified = b
+        .probes
+        .iter()
+        .rev()
+        .find(|p| p.value == infeas)
+        .is_some_and(|p| p.certified_infeasible);
+    if explain && (boundary == Boundary::Certified || outside_certified) {
         let mut ps = params.to_vec();
         ps.push(ParamSource::Set {
             name: param.to_string(),
@@ -186,19 +222,34 @@ pub fn report_text(b: &Bisection) -> String {
             fmt_num(p.value),
             match p.side {
                 Some(Side::Feasible) => "feasible (verified)".to_string(),
+                Some(Side::Infeasible) if p.certified_infeasible => {
+                    "infeasible (certificate checked)".to_string()
+                }
+                Some(Side::Infeasible) if b.boundary == Boundary::Verified => {
+                    format!("not verified ({})", p.status)
+                }
                 Some(Side::Infeasible) => "infeasible".to_string(),
                 None => p.status.clone(),
             }
         ));
     }
     if let Some((f, i)) = b.bracket {
-        s.push_str(&format!(
-            "bracket: feasible at {} = {}, infeasible at {} = {}\n",
-            b.param,
-            fmt_num(f),
-            b.param,
-            fmt_num(i)
-        ));
+        match b.boundary {
+            Boundary::Certified => s.push_str(&format!(
+                "bracket: feasible at {} = {}, infeasible at {} = {}\n",
+                b.param,
+                fmt_num(f),
+                b.param,
+                fmt_num(i)
+            )),
+            Boundary::Verified => s.push_str(&format!(
+                "bracket: verified at {} = {}, not verified at {} = {} (the boundary of what lmi verifies, not a certified infeasibility boundary)\n",
+                b.param,
+                fmt_num(f),
+                b.param,
+                fmt_num(i)
+            )),
+        }
     }
     if let Some(r) = &b.stopped {
         s.push_str(&format!("stopped: {r}\n"));

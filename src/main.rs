@@ -75,6 +75,16 @@ struct BisectArgs {
     /// Do not name the conflicting constraints on the infeasible side.
     #[arg(long)]
     no_explain: bool,
+    /// `certified`: verified feasible against certified infeasible; `verified`:
+    /// verified against any other outcome (the boundary of what lmi can verify).
+    #[arg(long, value_enum, default_value_t = BoundaryArg::Certified)]
+    boundary: BoundaryArg,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+enum BoundaryArg {
+    Certified,
+    Verified,
 }
 
 #[derive(Args, Clone)]
@@ -395,6 +405,10 @@ fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         a.tol,
         &a.options,
         !a.no_explain,
+        match a.boundary {
+            BoundaryArg::Certified => lmi::bisect::Boundary::Certified,
+            BoundaryArg::Verified => lmi::bisect::Boundary::Verified,
+        },
     ) {
         Ok(b) => {
             print!("{}", lmi::bisect::report_text(&b));

@@ -36,8 +36,19 @@ fn bisection_finds_the_decay_rate() {
     let text = "param A = [-1, 2; 0, -3]; param alpha = 0.5; var P: sym(2); option margin = 1e-7;
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
-    let b =
-        lmi::bisect::bisect("decay.lmi", text, &[], "alpha", 0.0, 5.0, 1e-5, &[], true).unwrap();
+    let b = lmi::bisect::bisect(
+        "decay.lmi",
+        text,
+        &[],
+        "alpha",
+        0.0,
+        5.0,
+        1e-5,
+        &[],
+        true,
+        Default::default(),
+    )
+    .unwrap();
     let (feas, infeas) = b.bracket.expect("a bracket");
     assert!(b.stopped.is_none());
     assert!(
@@ -55,8 +66,62 @@ fn bisection_checks_the_ends() {
     let text = "param A = [-1, 2; 0, -3]; param alpha = 0.5; var P: sym(2); option margin = 1e-7;
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
-    let b =
-        lmi::bisect::bisect("decay.lmi", text, &[], "alpha", 0.0, 0.5, 1e-3, &[], false).unwrap();
+    let b = lmi::bisect::bisect(
+        "decay.lmi",
+        text,
+        &[],
+        "alpha",
+        0.0,
+        0.5,
+        1e-3,
+        &[],
+        false,
+        Default::default(),
+    )
+    .unwrap();
     assert!(b.bracket.is_none());
     assert!(b.stopped.unwrap().contains("both ends are feasible"));
+}
+
+/// `--boundary verified` on the GMS reference spec over the observer decay rate ζ_o.
+/// By hand: the observer pole s = −(b + κ)/m is real and must satisfy both Re s < −ζ_o
+/// (`obs_rate`) and |s| < r_o = 20 (`obs_disk`), so no design exists for ζ_o ≥ 20.
+/// The solver returns unverifiable points there rather than certificates, so the
+/// certified bisection cannot bracket; the verified one must, and it must never call
+/// a value at or above 20 verified. (The bracket itself, about 15.57, is lower: the
+/// common Lyapunov variable π couples the observer to the SPR and H∞ conditions.)
+#[test]
+fn verified_boundary_of_the_observer_decay_rate() {
+    let text = common::read("specs/gms_servo.lmi");
+    let b = lmi::bisect::bisect(
+        "specs/gms_servo.lmi",
+        &text,
+        &[],
+        "zeta_o",
+        10.0,
+        40.0,
+        1e-2,
+        &[],
+        false,
+        lmi::bisect::Boundary::Verified,
+    )
+    .unwrap();
+    let (f, i) = b.bracket.expect("a bracket");
+    assert!(f < i && f < 20.0, "bracket {f}..{i}");
+    assert!((i - f) <= 1e-2 * i.max(1.0) * 1.01);
+    for p in &b.probes {
+        if p.value >= 20.0 {
+            assert_ne!(
+                p.side,
+                Some(lmi::bisect::Side::Feasible),
+                "verified at {}",
+                p.value
+            );
+        }
+    }
+    let report = lmi::bisect::report_text(&b);
+    assert!(
+        report.contains("not a certified infeasibility boundary"),
+        "{report}"
+    );
 }
