@@ -281,7 +281,9 @@ def main():
       "bench/run.sh --full             # every size (lyap n = 100, 150 and hinf n = 80 take minutes per solve)\n"
       "bench/run.sh --quick --openblas # also build `lmi --features openblas` (apt-get libopenblas-dev libgfortran-12-dev) and compare\n```\n")
     w(f"This run: `{res.get('command', '?')}`" + (f", resumed with `{res['resumed']}`" if res.get("resumed") else "")
-      + f"; finished {res.get('finished', '?')}.\n")
+      + f"; finished {res.get('finished', '?')}"
+      + (f"; both `lmi` binaries built from commit {res['commit']}" if res.get("commit") else "")
+      + ".\n" + (f"{res['note']}\n" if res.get("note") else ""))
     for rr in res.get("reruns", []):
         fams = ", ".join(rr["families"])
         load = rr.get("loadavg_at_start")
@@ -300,16 +302,24 @@ def main():
     w("## Machine and run\n")
     load = m.get("loadavg_at_start")
     w(f"- {m['nproc']} cores, {m['cpu']}, {m['platform']}; date {m['date']}.")
-    w("- **The machine has 2 noisy cores**: it is shared with other jobs (compilers, test suites) "
-      f"while the benchmark runs (load average at start {', '.join(f'{x:.1f}' for x in load) if load else '?'}), "
-      "so single times scatter widely; that is why runs are paired and medians and per-pair ratios are reported, "
-      "never single times.")
     loads = [i["loadavg"][0][0] for i in res["instances"] if i.get("loadavg")]
+    la = ', '.join(f'{x:.1f}' for x in load) if load else '?'
+    idle = bool(load) and load[0] < 1.0
+    if idle:
+        w(f"- The machine was otherwise idle during this run (load average at start {la}; the load in the "
+          "table below is the benchmark's own). Single times still scatter on 2 cores, so runs are paired "
+          "and medians and per-pair ratios are reported, never single times.")
+    else:
+        w("- **The machine has 2 noisy cores**: it is shared with other jobs (compilers, test suites) "
+          f"while the benchmark runs (load average at start {la}), "
+          "so single times scatter widely; that is why runs are paired and medians and per-pair ratios are reported, "
+          "never single times.")
     if loads:
         w(f"- 1-minute load average at the start of each instance: median {statistics.median(loads):.1f}, "
-          f"range {min(loads):.1f} … {max(loads):.1f} (on 2 cores: the benchmark got a fraction of a core "
-          "when the load was high, which inflates every absolute time; ratios of paired runs are the "
-          "robust figures).")
+          f"range {min(loads):.1f} … {max(loads):.1f}"
+          + (" (on 2 cores: the benchmark got a fraction of a core "
+             "when the load was high, which inflates every absolute time; ratios of paired runs are the "
+             "robust figures)." if not idle else " (an idle machine: this is the benchmark's own load)."))
     w(f"- Mode `{res['mode']}`, {res['repeats']} paired repetitions per instance (tool order rotated "
       f"per repetition), time limit {res['timeout_s']:.0f} s per solve.")
     v = res.get("versions", {})
