@@ -204,7 +204,10 @@ pub fn warnings(problem: &ir::LmiProblem, spec: &Spec, _sources: &SourceSet) -> 
     }
     let global_margin = match problem.options.get("margin").map(|o| &o.value) {
         Some(ir::OptionValue::Number(m)) => *m,
-        _ => 1e-6,
+        // The documented default (the options table of `builtins`).
+        _ => crate::builtins::option("margin")
+            .and_then(|o| o.default.parse().ok())
+            .unwrap_or(1e-6),
     };
     for c in problem
         .constraints

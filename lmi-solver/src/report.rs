@@ -216,20 +216,9 @@ pub fn likely_cause(outcome: &Outcome) -> Option<String> {
         ) => *min_eig > -*mu,
         _ => false,
     });
-    let ratio = outcome
-        .compiled
-        .conic
-        .a_val
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-            let a = v.abs();
-            if a > 0.0 {
-                (lo.min(a), hi.max(a))
-            } else {
-                (lo, hi)
-            }
-        });
-    let badly_scaled = ratio.1 / ratio.0 > 1e8;
+    // The coefficient range of the compiled (unscaled) data, as the strategy recorded it.
+    let ratio = outcome.strategy.compiled_ranges.a_ratio();
+    let badly_scaled = ratio > 1e8;
     let all_stalled = outcome
         .strategy
         .attempts
@@ -243,8 +232,7 @@ pub fn likely_cause(outcome: &Outcome) -> Option<String> {
     }
     if badly_scaled {
         why.push(format!(
-            "the compiled coefficients span {:.1e} (rescaling was tried, see the attempts)",
-            ratio.1 / ratio.0
+            "the compiled coefficients span {ratio:.1e} (rescaling was tried, see the attempts)"
         ));
     }
     if why.is_empty() {

@@ -202,10 +202,12 @@ impl Strategy {
             };
             let verdict = if a.verified {
                 match &a.optimality {
+                    // The attempt's own tolerance (relaxed attempts: x RELAX_GAP), as
+                    // in the choice of the answer.
                     Some(o) => format!(
                         "verified, optimality gap in original units {}{}",
                         crate::text::fmt_num(o.rel_gap),
-                        if o.ok {
+                        if a.optimal() {
                             ""
                         } else {
                             " (NOT optimal to tolerance)"
@@ -367,25 +369,35 @@ fn evaluate(
     })
 }
 
-/// When no attempt so far is accepted and every one stalled, re-runs `forms` (latest
-/// first) with relaxed gap tolerances until one is accepted (feasibility tolerance
-/// unchanged; the verification is the same).
+/// When no attempt so far is accepted and every one stalled, re-runs the forms tried
+/// so far that have no relaxed attempt yet (latest first) with relaxed gap tolerances,
+/// until one is accepted (feasibility tolerance unchanged; the verification is the same).
 fn relaxed_round(
     problem: &LmiProblem,
     compiled: &Compiled,
     settings: &SolverSettings,
-    forms: &[(Pass, Option<Scaling>)],
     tried: &mut Vec<Evaluated>,
 ) -> Result<(), SolveError> {
     if tried.iter().any(|e| e.attempt.accept()) || !tried.iter().all(|e| stalled(e.raw.status)) {
         return Ok(());
     }
-    for (pass, sc) in forms.iter().rev() {
+    let done: Vec<Pass> = tried
+        .iter()
+        .filter(|e| e.attempt.relaxed)
+        .map(|e| e.attempt.pass)
+        .collect();
+    let forms: Vec<(Pass, Option<Scaling>)> = tried
+        .iter()
+        .rev()
+        .filter(|e| !e.attempt.relaxed && !done.contains(&e.attempt.pass))
+        .map(|e| (e.attempt.pass, e.scaling.clone()))
+        .collect();
+    for (pass, sc) in forms {
         tried.push(evaluate(
             problem,
             compiled,
             settings,
-            *pass,
+            pass,
             sc.as_ref(),
             true,
         )?);
@@ -416,7 +428,6 @@ pub fn solve_with_strategy(
     let conic = &compiled.conic;
     let mut tried: Vec<Evaluated> = Vec::new();
     let accepted = |tried: &[Evaluated]| tried.iter().any(|e| e.attempt.accept());
-    let mut scalings: Vec<(Pass, Option<Scaling>)> = Vec::new();
     if settings.scaling == ScalingMode::Auto {
         let data = scale::equilibrate(conic, true);
         if !data.is_identity() {
@@ -431,7 +442,6 @@ pub fn solve_with_strategy(
             let first = tried.last().expect("just pushed");
             let from = (!first.attempt.accept() && first.raw.status.has_primal_point())
                 .then(|| first.raw.x.clone());
-            scalings.push((Pass::Data, Some(data.clone())));
             if let Some(x) = from {
                 let groups: Vec<usize> = problem.scalars.iter().map(|s| s.decl).collect();
                 let sol = scale::from_solution(conic, &x, &groups, &data);
@@ -444,14 +454,13 @@ pub fn solve_with_strategy(
                         Some(&sol),
                         false,
                     )?);
-                    scalings.push((Pass::Solution, Some(sol)));
                 }
             }
         }
     }
     // Every scaled form stalled short of its gap tolerance: the same forms again with
     // the gap tolerances relaxed, the later (solution) pass first.
-    relaxed_round(problem, compiled, settings, &scalings, &mut tried)?;
+    relaxed_round(problem, compiled, settings, &mut tried)?;
     if !accepted(&tried) {
         tried.push(evaluate(
             problem,
@@ -461,13 +470,7 @@ pub fn solve_with_strategy(
             None,
             false,
         )?);
-        relaxed_round(
-            problem,
-            compiled,
-            settings,
-            &[(Pass::Unscaled, None)],
-            &mut tried,
-        )?;
+        relaxed_round(problem, compiled, settings, &mut tried)?;
     }
     let chosen = match tried.iter().position(|e| e.attempt.accept()) {
         Some(k) => k,
