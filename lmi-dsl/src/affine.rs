@@ -218,10 +218,10 @@ pub fn lin_scale(a: &LinExpr, s: f64) -> LinExpr {
 
 /// A sparse accumulator: a dense scratch array over variable ids plus the list of ids
 /// touched, so that a sum of many sparse forms costs the number of terms added.
+/// The value and the "touched" mark of an id share one slot (one cache line per term).
 #[derive(Default)]
 pub struct Spa {
-    vals: Vec<f64>,
-    seen: Vec<bool>,
+    slots: Vec<(f64, bool)>,
     touched: Vec<VarId>,
     constant: f64,
 }
@@ -229,8 +229,7 @@ pub struct Spa {
 impl Spa {
     pub fn new(num_vars: usize) -> Self {
         Spa {
-            vals: vec![0.0; num_vars],
-            seen: vec![false; num_vars],
+            slots: vec![(0.0, false); num_vars],
             touched: Vec::new(),
             constant: 0.0,
         }
@@ -238,30 +237,38 @@ impl Spa {
 
     pub fn add(&mut self, e: &LinExpr, s: f64) {
         self.constant += s * e.constant;
+        if let Some(&(last, _)) = e.terms.last()
+            && last >= self.slots.len()
+        {
+            // Terms are sorted by id: the last one is the largest.
+            self.slots.resize(last + 1, (0.0, false));
+        }
         for &(v, c) in &e.terms {
-            if v >= self.vals.len() {
-                self.vals.resize(v + 1, 0.0);
-                self.seen.resize(v + 1, false);
-            }
-            if !self.seen[v] {
-                self.seen[v] = true;
+            let slot = &mut self.slots[v];
+            if !slot.1 {
+                slot.1 = true;
                 self.touched.push(v);
             }
-            self.vals[v] += s * c;
+            slot.0 += s * c;
         }
+    }
+
+    pub fn add_constant(&mut self, c: f64) {
+        self.constant += c;
     }
 
     /// The accumulated form (sorted, zeros dropped); resets the accumulator.
     pub fn take(&mut self) -> LinExpr {
-        self.touched.sort_unstable();
+        // Stable sort: the ids usually arrive as a few increasing runs (one per operand
+        // row or column), which it merges instead of sorting from scratch.
+        self.touched.sort();
         let mut terms = Vec::with_capacity(self.touched.len());
         for &v in &self.touched {
-            let c = self.vals[v];
-            if c != 0.0 {
-                terms.push((v, c));
+            let slot = &mut self.slots[v];
+            if slot.0 != 0.0 {
+                terms.push((v, slot.0));
             }
-            self.vals[v] = 0.0;
-            self.seen[v] = false;
+            *slot = (0.0, false);
         }
         self.touched.clear();
         let constant = std::mem::take(&mut self.constant);

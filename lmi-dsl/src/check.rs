@@ -176,11 +176,17 @@ pub fn warnings(problem: &ir::LmiProblem, spec: &Spec, _sources: &SourceSet) -> 
         let mut lo = f64::INFINITY;
         let mut hi: f64 = 0.0;
         for e in &c.matrix.entries {
-            for x in std::iter::once(e.constant).chain(e.terms.iter().map(|t| t.1)) {
-                if x != 0.0 {
-                    lo = lo.min(x.abs());
-                    hi = hi.max(x.abs());
-                }
+            if e.constant != 0.0 {
+                lo = lo.min(e.constant.abs());
+                hi = hi.max(e.constant.abs());
+            }
+            // Stored coefficients are nonzero (the `LinExpr` invariant): no test needed,
+            // which lets this scan over every coefficient of the problem vectorise.
+            for t in &e.terms {
+                // Plain comparisons (no NaN handling: coefficients are finite).
+                let a = t.1.abs();
+                lo = if a < lo { a } else { lo };
+                hi = if a > hi { a } else { hi };
             }
         }
         if hi > 0.0 && hi / lo > 1e8 {

@@ -12,6 +12,7 @@
 mod blocks;
 mod calls;
 mod ops;
+mod sums;
 
 use std::collections::{BTreeMap, HashMap};
 
@@ -691,6 +692,8 @@ impl<'a> Elab<'a> {
         }
         let l = self.eval(lhs);
         let r = self.eval(rhs);
+        // Matched by reference for the guards, then moved into `add` (an LMI's matrix
+        // holds every stored coefficient: cloning it doubled the front end's memory).
         let m = match (&l, &r) {
             (Value::Error, _) | (_, Value::Error) => return,
             (Value::Eye(_), Value::Eye(_)) => {
@@ -714,15 +717,7 @@ impl<'a> Elab<'a> {
                 );
                 Value::Const(Mat::scalar(0.0))
             }
-            _ => match self.add(
-                l.clone(),
-                r.clone(),
-                -1.0,
-                lhs.span,
-                rhs.span,
-                rel_span,
-                true,
-            ) {
+            _ => match self.add(l, r, -1.0, lhs.span, rhs.span, rel_span, true) {
                 Value::Error => return,
                 v => v,
             },

@@ -108,6 +108,13 @@ fn bench_families() {
         &[data("bench/instances/disk_hinf_n004.json")],
         10,
     );
+    // n = 100: 2·10⁶ accumulator updates, above the elaborator's threshold for splitting a
+    // fused sum over threads (elaborate/sums.rs), so this checks the threaded path.
+    check(
+        "bench/specs/lyap.lmi",
+        &[data("bench/instances/lyap_n100.json")],
+        1,
+    );
 }
 
 #[test]

@@ -33,6 +33,8 @@
 //! Invariants: structurally zero coefficients are never stored; the work is linear
 //! in the number of stored coefficients.
 
+use std::borrow::Cow;
+
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense};
 
 use crate::conic::{BlockPos, Cone, ConeOrigin, ConicProblem, Margin, Provenance, RowOrigin};
@@ -43,8 +45,9 @@ use crate::svec;
 /// The compiled problem and everything needed to map a solution back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Compiled {
-    /// The problem after rewrites: what `conic` encodes, constraint by constraint.
-    pub problem: LmiProblem,
+    /// The shape of every constraint after rewrites (what `conic` encodes, constraint by
+    /// constraint; `provenance.cones[k].constraint` indexes it).
+    pub shapes: Vec<(usize, usize)>,
     /// For every constraint of `problem`: its original constraint and entry map.
     pub derived: Vec<Derived>,
     pub conic: ConicProblem,
@@ -144,7 +147,7 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
 
     let (rewritten, derived, reduction_applied, mut notes) = if settings.reduce {
         let r = reduce(problem);
-        (r.problem, r.derived, r.applied, r.notes)
+        (r.constraints, r.derived, r.applied, r.notes)
     } else {
         let derived = (0..problem.constraints.len())
             .map(|i| Derived {
@@ -152,16 +155,21 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
                 entries: EntryMap::Identity,
             })
             .collect();
-        (problem.clone(), derived, false, Vec::new())
+        let borrowed = problem.constraints.iter().map(Cow::Borrowed).collect();
+        (borrowed, derived, false, Vec::new())
     };
+    let shapes = rewritten
+        .iter()
+        .map(|c| (c.matrix.rows, c.matrix.cols))
+        .collect();
 
-    let nnz: usize = rewritten.constraints.iter().map(|c| c.matrix.nnz()).sum();
-    let mut conic = ConicProblem::new(rewritten.num_vars());
+    let nnz: usize = rewritten.iter().map(|c| c.matrix.nnz()).sum();
+    let mut conic = ConicProblem::new(problem.num_vars());
     conic.a_col.reserve(nnz);
     conic.a_val.reserve(nnz);
     let mut prov = Provenance::default();
 
-    for (ci, (c, der)) in rewritten.constraints.iter().zip(&derived).enumerate() {
+    for (ci, (c, der)) in rewritten.iter().zip(&derived).enumerate() {
         let original = &problem.constraints[der.original];
         let start = conic.n_rows();
         let cone_index = prov.cones.len();
@@ -268,7 +276,7 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
         });
     }
 
-    if let Some(o) = &rewritten.objective {
+    if let Some(o) = &problem.objective {
         let sign = match o.sense {
             Sense::Minimize => 1.0,
             Sense::Maximize => -1.0,
@@ -281,7 +289,7 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
     }
 
     Ok(Compiled {
-        problem: rewritten,
+        shapes,
         derived,
         conic,
         provenance: prov,

@@ -1,8 +1,8 @@
 //! The reduction rewrite: zero diagonal entries of a non-strict LMI force equalities.
 //!
 //! Stage: first step of [`crate::compile`]; input `&LmiProblem`, output [`Reduction`]
-//! (a rewritten `LmiProblem` plus, for every new constraint, the map back to the
-//! original constraint and entries).
+//! (the rewritten constraint list, borrowing every constraint that did not change, plus,
+//! for every new constraint, the map back to the original constraint and entries).
 //!
 //! Source: a non-strict LMI `M(x) ⪰ 0` (or `⪯ 0`) and the set `Z` of indices `k` whose
 //! diagonal entry `M(k,k)` is structurally zero: no constant, and every term's
@@ -28,6 +28,8 @@
 //! constraints this rewrite rebuilds (the equalities keep the variables pinned).
 //! Passes repeat until nothing changes. Strict LMIs are never reduced: a strict LMI
 //! with a zero diagonal entry cannot hold, which is reported as a note.
+
+use std::borrow::Cow;
 
 use lmi_dsl::ir::{
     AffineMatrix, BlockLabel, BlockPartition, Constraint, LinExpr, LmiProblem, Relation,
@@ -70,16 +72,32 @@ impl Derived {
     }
 }
 
-/// The result of [`reduce`].
+/// The result of [`reduce`]. Unchanged constraints are borrowed from the input: an
+/// LMI's matrix holds every stored coefficient, and copying them all cost the compile
+/// stage a third of its time on the 50x50 Lyapunov spec.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Reduction {
-    pub problem: LmiProblem,
-    /// One per constraint of `problem`.
+pub struct Reduction<'a> {
+    pub constraints: Vec<Cow<'a, Constraint>>,
+    /// One per entry of `constraints`.
     pub derived: Vec<Derived>,
     /// True when at least one LMI was reduced.
     pub applied: bool,
     /// Readable notes for the report (one per reduced or suspicious constraint).
     pub notes: Vec<String>,
+}
+
+impl Reduction<'_> {
+    /// The rewritten problem as a whole (declarations and objective of `original`).
+    pub fn to_problem(&self, original: &LmiProblem) -> LmiProblem {
+        LmiProblem {
+            constraints: self
+                .constraints
+                .iter()
+                .map(|c| c.as_ref().clone())
+                .collect(),
+            ..original.clone()
+        }
+    }
 }
 
 /// An emitted equality: its name and its entries with their original positions.
@@ -95,7 +113,7 @@ struct Work {
 }
 
 /// Applies the reduction rewrite until nothing changes (see the module docs).
-pub fn reduce(problem: &LmiProblem) -> Reduction {
+pub fn reduce(problem: &LmiProblem) -> Reduction<'_> {
     let mut known_zero = vec![false; problem.num_vars()];
     let mut work: Vec<Option<Work>> = problem.constraints.iter().map(|_| None).collect();
     let mut notes = Vec::new();
@@ -235,13 +253,11 @@ pub fn reduce(problem: &LmiProblem) -> Reduction {
     }
 
     let applied = work.iter().any(Option::is_some);
-    // One clone of the whole problem; unchanged constraints are moved out of it.
-    let mut out = problem.clone();
-    let old = std::mem::take(&mut out.constraints);
+    let mut out: Vec<Cow<'_, Constraint>> = Vec::with_capacity(problem.constraints.len());
     let mut derived = Vec::with_capacity(problem.constraints.len());
-    for (ci, (c, w)) in old.into_iter().zip(work).enumerate() {
+    for (ci, (c, w)) in problem.constraints.iter().zip(work).enumerate() {
         let Some(w) = w else {
-            out.constraints.push(c);
+            out.push(Cow::Borrowed(c));
             derived.push(Derived {
                 original: ci,
                 entries: EntryMap::Identity,
@@ -251,11 +267,16 @@ pub fn reduce(problem: &LmiProblem) -> Reduction {
         let (loc, origin) = (c.loc, c.origin.clone());
         if !w.kept.is_empty() {
             let partition = c.partition.as_ref().map(|p| reduce_partition(p, &w.kept));
-            out.constraints.push(Constraint {
-                partition,
+            out.push(Cow::Owned(Constraint {
+                name: c.name.clone(),
+                loc: c.loc,
+                relation: c.relation,
+                strict: c.strict,
+                margin: c.margin,
                 matrix: w.matrix,
-                ..c
-            });
+                partition,
+                origin: c.origin.clone(),
+            }));
             derived.push(Derived {
                 original: ci,
                 entries: EntryMap::Principal(w.kept),
@@ -269,7 +290,7 @@ pub fn reduce(problem: &LmiProblem) -> Reduction {
         for (name, entries) in w.equalities {
             let (exprs, positions): (Vec<LinExpr>, Vec<(usize, usize)>) =
                 entries.into_iter().unzip();
-            out.constraints.push(Constraint {
+            out.push(Cow::Owned(Constraint {
                 name,
                 loc,
                 relation: Relation::Eq,
@@ -282,7 +303,7 @@ pub fn reduce(problem: &LmiProblem) -> Reduction {
                 },
                 partition: None,
                 origin: origin.clone(),
-            });
+            }));
             derived.push(Derived {
                 original: ci,
                 entries: EntryMap::List(positions),
@@ -290,7 +311,7 @@ pub fn reduce(problem: &LmiProblem) -> Reduction {
         }
     }
     Reduction {
-        problem: out,
+        constraints: out,
         derived,
         applied,
         notes,
@@ -414,14 +435,15 @@ mod tests {
     fn text_in_text_out() {
         let input = sample();
         let r = reduce(&input);
-        r.problem.validate().unwrap();
+        let rp = r.to_problem(&input);
+        rp.validate().unwrap();
         assert!(r.applied);
         let mut text = String::from("== input\n");
         text.push_str(&problem_to_text(&input));
         text.push_str("== output\n");
-        text.push_str(&problem_to_text(&r.problem));
+        text.push_str(&problem_to_text(&rp));
         text.push_str("== derived\n");
-        for (c, d) in r.problem.constraints.iter().zip(&r.derived) {
+        for (c, d) in rp.constraints.iter().zip(&r.derived) {
             text.push_str(&format!(
                 "`{}` <- `{}` {:?}\n",
                 c.name, input.constraints[d.original].name, d.entries
@@ -437,13 +459,9 @@ mod tests {
 
     #[test]
     fn hand_derived_structure() {
-        let r = reduce(&sample());
-        let names: Vec<&str> = r
-            .problem
-            .constraints
-            .iter()
-            .map(|c| c.name.as_str())
-            .collect();
+        let input = sample();
+        let r = reduce(&input);
+        let names: Vec<&str> = r.constraints.iter().map(|c| c.name.as_str()).collect();
         assert_eq!(
             names,
             [
@@ -454,7 +472,7 @@ mod tests {
                 "blk.zero_block[2]"
             ]
         );
-        let cs = &r.problem.constraints;
+        let cs = &r.constraints;
         // chain → [a] (original index 1); chain.zero_diag[2]: the entry b (id 1) at (1,2).
         assert_eq!(r.derived[0].entries, EntryMap::Principal(vec![0]));
         assert_eq!(cs[0].matrix.entries[0].terms, vec![(0, 1.0)]);
@@ -503,7 +521,8 @@ mod tests {
         let p = bld.build();
         let r = reduce(&p);
         assert!(!r.applied);
-        assert_eq!(r.problem, p);
+        assert_eq!(r.to_problem(&p), p);
+        assert!(r.constraints.iter().all(|c| matches!(c, Cow::Borrowed(_))));
         assert_eq!(
             r.notes,
             vec![

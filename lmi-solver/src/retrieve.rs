@@ -74,8 +74,8 @@ pub fn variables_from_x(problem: &LmiProblem, x: &[f64]) -> BTreeMap<String, Den
 
 /// Maps `raw` back to named variables, the objective and dual matrices.
 ///
-/// `original` is the problem as the user wrote it (its declarations and objective
-/// are the same in `compiled.problem`; only constraints differ).
+/// `original` is the problem as the user wrote it (the compiled problem has the same
+/// declarations and objective; only constraints differ, see `compiled.shapes`).
 pub fn retrieve(original: &LmiProblem, compiled: &Compiled, raw: &RawSolution) -> Solution {
     let conic = &compiled.conic;
     let x = raw.x.clone();
@@ -98,17 +98,13 @@ pub fn retrieve(original: &LmiProblem, compiled: &Compiled, raw: &RawSolution) -
                 data: vec![z[0]],
             },
             Cone::Zero(_) => {
-                let m = &compiled.problem.constraints[origin.constraint].matrix;
-                let mut data = vec![0.0; m.rows * m.cols];
+                let (rows, cols) = compiled.shapes[origin.constraint];
+                let mut data = vec![0.0; rows * cols];
                 for (k, r) in origin.rows.clone().enumerate() {
                     let (i, j) = compiled.provenance.rows[r].entry;
-                    data[i * m.cols + j] = z[k];
+                    data[i * cols + j] = z[k];
                 }
-                DenseMatrix {
-                    rows: m.rows,
-                    cols: m.cols,
-                    data,
-                }
+                DenseMatrix { rows, cols, data }
             }
         };
         duals.push(ConstraintDual {

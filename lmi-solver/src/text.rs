@@ -307,8 +307,17 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
         }
     }
 
+    // The rewritten constraints are not kept in `compiled` (only their shapes); the
+    // reduction is deterministic, so it is re-run here for the text.
+    let reduction = compiled
+        .reduction_applied
+        .then(|| crate::reduce::reduce(original));
+    let rewritten: Vec<&Constraint> = match &reduction {
+        Some(r) => r.constraints.iter().map(|c| c.as_ref()).collect(),
+        None => original.constraints.iter().collect(),
+    };
     for origin in &prov.cones {
-        let c = &compiled.problem.constraints[origin.constraint];
+        let c = rewritten[origin.constraint];
         out.push('\n');
         let _ = writeln!(
             out,

@@ -39,6 +39,7 @@ impl<'a> Elab<'a> {
                 Value::Aff(m) => Value::Aff(m.transpose()),
                 v => v,
             },
+            ExprKind::Binary(BinOp::Add | BinOp::Sub, _, _) => self.eval_sum(e),
             ExprKind::Binary(op, a, b) => {
                 let va = self.eval(a);
                 let vb = self.eval(b);
