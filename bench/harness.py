@@ -57,6 +57,14 @@ QUICK_TOOL_MAX = {
 # --------------------------------------------------------------------- instances
 
 
+# Full mode: (family, tool) -> (largest size run, why).
+FULL_TOOL_MAX = {
+    (fam, "lmi_openblas"): (QUICK_MAX[fam], "the BLAS provider comparison (lmi with OpenBLAS) is run "
+                                            "on the quick sizes only, to keep the full run within ~1.5 h")
+    for fam in QUICK_MAX
+}
+
+
 def instances(mode, families):
     out = []
     for fam in families:
@@ -364,12 +372,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--quick", action="store_true", help="small and medium sizes, 3 repeats (default)")
-    g.add_argument("--full", action="store_true", help="every size, 5 repeats (3 for the large ones)")
+    g.add_argument("--full", action="store_true",
+                   help="every size, 3 repeats (--large-repeats for the sizes quick mode leaves out)")
     ap.add_argument("--lmi", help="the release `lmi` binary (without it, the peers only)")
     ap.add_argument("--lmi-openblas", help="a second `lmi` built with --features openblas")
     ap.add_argument("--gms-bench", help="the release `gms-bench` binary (simulator benchmark)")
     ap.add_argument("--python", default=sys.executable, help="the virtualenv's python")
     ap.add_argument("--repeats", type=int)
+    ap.add_argument("--large-repeats", type=int,
+                    help="full mode: repetitions for the sizes beyond quick mode's (default 2; "
+                         "lyap n = 100 alone is ~10 min per repetition over the five tools)")
     ap.add_argument("--timeout", type=float, help="time limit per solve in seconds")
     ap.add_argument("--families", default="lyap,hinf,disk_hinf,gms")
     ap.add_argument("--tools", default=",".join(["lmi"] + PEERS))
@@ -382,8 +394,9 @@ def main():
     a = ap.parse_args()
     a.python = os.path.abspath(a.python) if os.sep in a.python else a.python
     mode = "full" if a.full else "quick"
-    repeats = a.repeats or (5 if mode == "full" else 3)
-    timeout = a.timeout or (900.0 if mode == "full" else 90.0)
+    repeats = a.repeats or 3
+    large_repeats = min(a.large_repeats or 2, repeats)
+    timeout = a.timeout or (300.0 if mode == "full" else 90.0)
     tools = a.tools.split(",")
     if not a.lmi:
         tools = [t for t in tools if t != "lmi"]
@@ -395,6 +408,7 @@ def main():
         insts = [i for i in insts if i["name"] in keep]
 
     results = {"format": "lmi-bench-results/1", "mode": mode, "repeats": repeats,
+               "large_repeats": large_repeats if mode == "full" else None,
                "timeout_s": timeout, "tools": tools, "machine": machine(),
                "versions": versions(a.python), "command": " ".join(sys.argv),
                "spawn": spawn_baseline(a.python), "instances": [], "skipped": []}
@@ -413,7 +427,7 @@ def main():
         runs = []
         active = []
         for t in tools:
-            lim = QUICK_TOOL_MAX.get((inst["family"], t)) if mode == "quick" else None
+            lim = (QUICK_TOOL_MAX if mode == "quick" else FULL_TOOL_MAX).get((inst["family"], t))
             if lim and inst["n"] > lim[0]:
                 results["skipped"].append({"instance": inst["name"], "tool": t, "reason": lim[1]})
             elif (inst["family"], t) in dead:
@@ -421,7 +435,8 @@ def main():
                                            "reason": dead[(inst["family"], t)]})
             else:
                 active.append(t)
-        for k in range(repeats):
+        reps = large_repeats if mode == "full" and inst["n"] > QUICK_MAX[inst["family"]] else repeats
+        for k in range(reps):
             order = active[k % len(active):] + active[: k % len(active)] if active else []
             for t in order:
                 if (inst["name"], t) in dead:
@@ -459,6 +474,7 @@ def main():
                          for r in runs], base, other, "solver_chosen_s"),
                 }
         results["instances"].append({**inst, "describe": desc, "runs": runs, "summary": summ,
+                                     "repeats": reps,
                                      "pairs": pairs, "loadavg": [load0, os.getloadavg()]})
         with open(a.out, "w") as f:
             json.dump(results, f, indent=1, sort_keys=True)

@@ -320,8 +320,12 @@ def main():
           + (" (on 2 cores: the benchmark got a fraction of a core "
              "when the load was high, which inflates every absolute time; ratios of paired runs are the "
              "robust figures)." if not idle else " (an idle machine: this is the benchmark's own load)."))
-    w(f"- Mode `{res['mode']}`, {res['repeats']} paired repetitions per instance (tool order rotated "
-      f"per repetition), time limit {res['timeout_s']:.0f} s per solve.")
+    lr = res.get("large_repeats")
+    large = (f" ({lr} for the sizes quick mode leaves out: lyap n = 100, 150, hinf n = 80, "
+             f"disk_hinf n = 40)" if lr and lr != res["repeats"] else "")
+    w(f"- Mode `{res['mode']}`, {res['repeats']} paired repetitions per instance{large} (tool order rotated "
+      f"per repetition), time limit {res['timeout_s']:.0f} s per solve; a tool that hits the limit "
+      "is not run again on that instance or on the family's larger ones.")
     v = res.get("versions", {})
     w("- Peers: " + ", ".join(f"{k} {v[k]}" for k in sorted(v)) + f"; Python {m['python']}.")
     sp = res.get("spawn", {})
