@@ -203,9 +203,10 @@ impl<'a> Elab<'a> {
 }
 
 /// Fused sums with at least this many accumulator updates use several threads. Measured
-/// (benches/front_end.rs, 2 cores): the 100x100 Lyapunov LMI (2·10⁶ updates) 52 → 41 ms;
-/// at 2.5·10⁵ updates (n = 50) the threads' fresh allocator arenas cost what they save.
-const PARALLEL_WORK: usize = 1 << 20;
+/// (benches/front_end.rs, 2 cores): the 100x100 Lyapunov LMI (2·10⁶ updates) 52 → 41 ms,
+/// the n = 80 bounded-real block (1.02·10⁶) ~60 → ~45 ms; at 2.5·10⁵ updates (lyap n = 50)
+/// the threads' fresh allocator arenas cost what they save.
+const PARALLEL_WORK: usize = 1 << 19;
 const MAX_THREADS: usize = 4;
 
 /// The entries of `rows` (all `cols` columns) of a fused sum, row-major.
