@@ -74,7 +74,7 @@ impl Derived {
 
 /// The result of [`reduce`]. Unchanged constraints are borrowed from the input: an
 /// LMI's matrix holds every stored coefficient, and copying them all cost the compile
-/// stage a third of its time on the 50x50 Lyapunov spec.
+/// stage about a quarter of its time on the 50x50 Lyapunov spec.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Reduction<'a> {
     pub constraints: Vec<Cow<'a, Constraint>>,
