@@ -54,6 +54,10 @@ def plots(res, out_dir):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # Same results, same plot bytes: no date in the metadata, fixed SVG element ids.
+    matplotlib.rcParams["svg.hashsalt"] = "lmi-bench"
+    stamp = {"png": {"Software": None}, "svg": {"Date": None}}
+
     os.makedirs(out_dir, exist_ok=True)
     made = []
     # Compile time against nnz of the conic A.
@@ -76,7 +80,7 @@ def plots(res, out_dir):
     ax.legend(fontsize=8)
     fig.tight_layout()
     for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out_dir, f"compile_vs_nnz.{ext}"), dpi=110)
+        fig.savefig(os.path.join(out_dir, f"compile_vs_nnz.{ext}"), dpi=110, metadata=stamp[ext])
     plt.close(fig)
     made.append("compile_vs_nnz")
     # Solver time against size, one panel per family.
@@ -96,7 +100,7 @@ def plots(res, out_dir):
     axes[0][-1].legend(fontsize=7)
     fig.tight_layout()
     for ext in ("png", "svg"):
-        fig.savefig(os.path.join(out_dir, f"solve_vs_size.{ext}"), dpi=110)
+        fig.savefig(os.path.join(out_dir, f"solve_vs_size.{ext}"), dpi=110, metadata=stamp[ext])
     plt.close(fig)
     made.append("solve_vs_size")
     return made
