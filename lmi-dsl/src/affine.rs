@@ -382,17 +382,32 @@ impl AffMat {
         out
     }
 
+    /// Adds `s · (C · self)(i, j)` to the accumulator (one entry of a left product).
+    pub fn accumulate_left(&self, c: &Mat, i: usize, j: usize, s: f64, spa: &mut Spa) {
+        for k in 0..c.cols {
+            let a = c.data[i * c.cols + k];
+            if a != 0.0 {
+                spa.add(self.get(k, j), s * a);
+            }
+        }
+    }
+
+    /// Adds `s · (self · C)(i, j)` to the accumulator (one entry of a right product).
+    pub fn accumulate_right(&self, c: &Mat, i: usize, j: usize, s: f64, spa: &mut Spa) {
+        for k in 0..self.cols {
+            let a = c.data[k * c.cols + j];
+            if a != 0.0 {
+                spa.add(self.get(i, k), s * a);
+            }
+        }
+    }
+
     /// `C · self` for a constant `C`.
     pub fn left_mul(&self, c: &Mat, spa: &mut Spa) -> AffMat {
         let mut data = Vec::with_capacity(c.rows * self.cols);
         for i in 0..c.rows {
             for j in 0..self.cols {
-                for k in 0..c.cols {
-                    let a = c.get(i, k);
-                    if a != 0.0 {
-                        spa.add(self.get(k, j), a);
-                    }
-                }
+                self.accumulate_left(c, i, j, 1.0, spa);
                 data.push(spa.take());
             }
         }
@@ -408,12 +423,7 @@ impl AffMat {
         let mut data = Vec::with_capacity(self.rows * c.cols);
         for i in 0..self.rows {
             for j in 0..c.cols {
-                for k in 0..self.cols {
-                    let a = c.get(k, j);
-                    if a != 0.0 {
-                        spa.add(self.get(i, k), a);
-                    }
-                }
+                self.accumulate_right(c, i, j, 1.0, spa);
                 data.push(spa.take());
             }
         }

@@ -44,8 +44,7 @@ impl<'a> Elab<'a> {
                 let va = self.eval(a);
                 let vb = self.eval(b);
                 match op {
-                    BinOp::Add => self.add(va, vb, 1.0, a.span, b.span, e.span, false),
-                    BinOp::Sub => self.add(va, vb, -1.0, a.span, b.span, e.span, false),
+                    BinOp::Add | BinOp::Sub => unreachable!("sums are elaborated by eval_sum"),
                     BinOp::Mul => self.mul(va, vb, a.span, b.span),
                     BinOp::Div => self.div(va, vb, a.span, b.span),
                     BinOp::Pow => self.pow(va, vb, a.span, b.span),

@@ -16,11 +16,13 @@ use super::*;
 /// An evaluated operand of a sum, before any product is formed.
 enum Leaf {
     Val(Value),
-    /// `c · x` (`left`) or `x · c`, with matching inner dimensions.
+    /// `c · x` (`left`) or `x · c`, with matching inner dimensions; the factors' spans
+    /// for the replay.
     Prod {
         c: Mat,
         x: AffMat,
         left: bool,
+        spans: (Span, Span),
     },
 }
 
@@ -28,15 +30,17 @@ impl Leaf {
     fn shape(&self) -> Option<(usize, usize)> {
         match self {
             Leaf::Val(v) => v.shape(),
-            Leaf::Prod { c, x, left: true } => Some((c.rows, x.cols)),
-            Leaf::Prod { c, x, left: false } => Some((x.rows, c.cols)),
+            Leaf::Prod {
+                c, x, left: true, ..
+            } => Some((c.rows, x.cols)),
+            Leaf::Prod { c, x, .. } => Some((x.rows, c.cols)),
         }
     }
 }
 
 /// The sum's expression tree with its operands evaluated (spans kept for the replay).
 enum Node {
-    Leaf(Leaf, Span, Span),
+    Leaf(Leaf),
     Neg(Box<Node>),
     Bin {
         s: f64,
@@ -81,18 +85,29 @@ impl<'a> Elab<'a> {
                 let vb = self.eval(b);
                 // Matrix products only: a scalar factor is a scaling, which `mul` handles.
                 let matrices = |c: &Mat, x: &AffMat| !c.is_scalar() && (x.rows, x.cols) != (1, 1);
+                let spans = (a.span, b.span);
                 let leaf = match (va, vb) {
                     (Value::Const(c), Value::Aff(x)) if matrices(&c, &x) && c.cols == x.rows => {
-                        Leaf::Prod { c, x, left: true }
+                        Leaf::Prod {
+                            c,
+                            x,
+                            left: true,
+                            spans,
+                        }
                     }
                     (Value::Aff(x), Value::Const(c)) if matrices(&c, &x) && x.cols == c.rows => {
-                        Leaf::Prod { c, x, left: false }
+                        Leaf::Prod {
+                            c,
+                            x,
+                            left: false,
+                            spans,
+                        }
                     }
                     (va, vb) => Leaf::Val(self.mul(va, vb, a.span, b.span)),
                 };
-                Node::Leaf(leaf, a.span, b.span)
+                Node::Leaf(leaf)
             }
-            _ => Node::Leaf(Leaf::Val(self.eval(e)), e.span, e.span),
+            _ => Node::Leaf(Leaf::Val(self.eval(e))),
         }
     }
 
@@ -126,11 +141,10 @@ impl<'a> Elab<'a> {
         let work: usize = flat
             .iter()
             .map(|(_, l)| match l {
-                Leaf::Prod { c, x, left: true } => {
-                    c.cols * x.data.first().map_or(1, |e| e.terms.len().max(1))
-                }
-                Leaf::Prod { c, x, .. } => {
-                    c.rows * x.data.first().map_or(1, |e| e.terms.len().max(1))
+                Leaf::Prod { c, x, left, .. } => {
+                    // The inner dimension times the terms per entry of the affine factor.
+                    let inner = if *left { c.cols } else { c.rows };
+                    inner * x.data.first().map_or(1, |e| e.terms.len().max(1))
                 }
                 _ => 1,
             })
@@ -174,8 +188,13 @@ impl<'a> Elab<'a> {
     /// The pairwise evaluation, in the tree's order.
     fn replay(&mut self, n: Node) -> Value {
         match n {
-            Node::Leaf(Leaf::Val(v), _, _) => v,
-            Node::Leaf(Leaf::Prod { c, x, left }, sa, sb) => {
+            Node::Leaf(Leaf::Val(v)) => v,
+            Node::Leaf(Leaf::Prod {
+                c,
+                x,
+                left,
+                spans: (sa, sb),
+            }) => {
                 if left {
                     self.mul(Value::Const(c), Value::Aff(x), sa, sb)
                 } else {
@@ -221,22 +240,10 @@ fn entries(
         for j in 0..cols {
             for &(s, l) in flat {
                 match l {
-                    Leaf::Prod { c, x, left: true } => {
-                        for k in 0..c.cols {
-                            let a = c.data[i * c.cols + k];
-                            if a != 0.0 {
-                                spa.add(x.get(k, j), s * a);
-                            }
-                        }
-                    }
-                    Leaf::Prod { c, x, left: false } => {
-                        for k in 0..x.cols {
-                            let a = c.data[k * c.cols + j];
-                            if a != 0.0 {
-                                spa.add(x.get(i, k), s * a);
-                            }
-                        }
-                    }
+                    Leaf::Prod {
+                        c, x, left: true, ..
+                    } => x.accumulate_left(c, i, j, s, spa),
+                    Leaf::Prod { c, x, .. } => x.accumulate_right(c, i, j, s, spa),
                     Leaf::Val(Value::Aff(x)) => spa.add(x.get(i, j), s),
                     Leaf::Val(Value::Const(m)) => spa.add_constant(s * m.get(i, j)),
                     Leaf::Val(Value::Eye(e)) if i == j => spa.add(e, s),
@@ -252,7 +259,7 @@ fn entries(
 /// The signed operands of a sum tree, left to right.
 fn flatten<'n>(n: &'n Node, s: f64, out: &mut Vec<(f64, &'n Leaf)>) {
     match n {
-        Node::Leaf(l, _, _) => out.push((s, l)),
+        Node::Leaf(l) => out.push((s, l)),
         Node::Neg(a) => flatten(a, -s, out),
         Node::Bin { s: t, a, b, .. } => {
             flatten(a, s, out);
