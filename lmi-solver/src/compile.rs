@@ -5,7 +5,13 @@
 //!
 //! Steps, in order:
 //! 1. the reduction rewrite ([`crate::reduce`], unless `reduce = false`);
-//! 2. one cone per constraint, in source order (Clarabel needs no particular cone
+//! 2. exact elimination of every equality ([`crate::eliminate`], unless
+//!    `eliminate = false`): the solver's unknowns become the free unknowns that remain
+//!    (`Compiled::elimination` maps them back, exactly), the LMIs and the objective are
+//!    rewritten in them, and no equality reaches the solver; equalities that
+//!    contradict each other become one `Zero` row `0 = 1` (an exact certificate of
+//!    infeasibility is recorded in `elimination.inconsistency`);
+//! 3. one cone per constraint, in source order (Clarabel needs no particular cone
 //!    order; `solve` merges neighbouring LP cones without touching provenance):
 //!    - `M(x) ⪰ 0`, `n ≥ 2`: `Psd(n)` with `b = svec(M₀)` and the column of `xᵢ`
 //!      equal to `−svec(Mᵢ)`, so that the slack is `s = b − A x = svec(M(x))`;
@@ -16,7 +22,7 @@
 //!      (`0 = 0`) are not emitted, and of a square equality that is symmetric entry
 //!      by entry only the upper triangle is emitted (the lower one repeats it and
 //!      would make the equality rows linearly dependent);
-//! 3. the objective `minimize qᵀx + c` (`maximize` is compiled as minimising the
+//! 4. the objective `minimize qᵀx + c` (`maximize` is compiled as minimising the
 //!    negated form; `ConicProblem::obj_sign` records how to undo it).
 //!
 //! Strictness: strict definiteness has no numerical meaning, so a strict LMI
@@ -38,6 +44,7 @@ use std::borrow::Cow;
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense};
 
 use crate::conic::{BlockPos, Cone, ConeOrigin, ConicProblem, Margin, Provenance, RowOrigin};
+use crate::eliminate::{Elimination, eliminate};
 use crate::reduce::{Derived, EntryMap, reduce};
 use crate::solve::SolverSettings;
 use crate::svec;
@@ -54,6 +61,9 @@ pub struct Compiled {
     pub provenance: Provenance,
     /// True when the reduction rewrite changed at least one LMI.
     pub reduction_applied: bool,
+    /// The solver's unknowns in terms of the original ones (identity without
+    /// equalities); see [`crate::eliminate`].
+    pub elimination: Elimination,
     /// Readable notes for the report.
     pub notes: Vec<String>,
 }
@@ -163,13 +173,106 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
         .map(|c| (c.matrix.rows, c.matrix.cols))
         .collect();
 
-    let nnz: usize = rewritten.iter().map(|c| c.matrix.nnz()).sum();
-    let mut conic = ConicProblem::new(problem.num_vars());
+    // Exact elimination of the equalities (step 2).
+    let eliminated = if settings.eliminate {
+        let refs: Vec<&Constraint> = rewritten.iter().map(|c| c.as_ref()).collect();
+        eliminate(
+            problem.num_vars(),
+            &refs,
+            problem.objective.as_ref().map(|o| &o.expr),
+        )
+        .map_err(
+            |crate::eliminate::EliminateError::NonFinite { constraint }| match rewritten
+                .get(constraint)
+            {
+                Some(c) => CompileError::NonFinite {
+                    constraint: c.name.clone(),
+                    loc: c.loc,
+                },
+                None => CompileError::NonFinite {
+                    constraint: "objective".into(),
+                    loc: problem
+                        .objective
+                        .as_ref()
+                        .map(|o| o.loc)
+                        .unwrap_or_default(),
+                },
+            },
+        )?
+    } else {
+        None
+    };
+    // What the solver sees of each rewritten constraint (None: eliminated).
+    let mut substituted: Vec<Option<Constraint>> = vec![None; rewritten.len()];
+    let (elimination, objective) = match eliminated {
+        Some(e) => {
+            for (ci, c) in e.constraints {
+                substituted[ci] = Some(c);
+            }
+            notes.extend(elimination_notes(&e.elimination, &rewritten));
+            (e.elimination, e.objective)
+        }
+        None => (
+            Elimination::identity(problem.num_vars()),
+            problem.objective.as_ref().map(|o| o.expr.clone()),
+        ),
+    };
+    let view: Vec<Option<&Constraint>> = rewritten
+        .iter()
+        .zip(&substituted)
+        .enumerate()
+        .map(|(ci, (c, sub))| {
+            if elimination.removed.contains(&ci) {
+                None
+            } else {
+                Some(sub.as_ref().unwrap_or(c.as_ref()))
+            }
+        })
+        .collect();
+
+    let nnz: usize = view.iter().flatten().map(|c| c.matrix.nnz()).sum();
+    let mut conic = ConicProblem::new(elimination.columns.len());
     conic.a_col.reserve(nnz);
     conic.a_val.reserve(nnz);
     let mut prov = Provenance::default();
 
-    for (ci, (c, der)) in rewritten.iter().zip(&derived).enumerate() {
+    if let Some(inc) = &elimination.inconsistency {
+        // 0 = 1: the exact combination of equality rows in `inc` reduces to a nonzero
+        // constant, so no point satisfies them (see `crate::eliminate`).
+        let (ci, entry, _) = inc.combination[0].clone();
+        let der = &derived[ci];
+        let mut names: Vec<&str> = Vec::new();
+        for (k, _, _) in &inc.combination {
+            let n = rewritten[*k].name.as_str();
+            if !names.contains(&n) {
+                names.push(n);
+            }
+        }
+        let start = conic.n_rows();
+        conic.push_row(1.0, std::iter::empty());
+        prov.rows.push(RowOrigin {
+            cone: 0,
+            entry,
+            original_entry: der.entries.original_entry(entry.0, entry.1),
+            block: None,
+        });
+        conic.cones.push(Cone::Zero(1));
+        prov.cones.push(ConeOrigin {
+            cone: Cone::Zero(1),
+            rows: start..conic.n_rows(),
+            constraint: ci,
+            original: der.original,
+            name: names.join(" + "),
+            loc: rewritten[ci].loc,
+            relation: Relation::Eq,
+            strict: false,
+            sign: 1.0,
+            margin: None,
+            reduced: true,
+        });
+    }
+    for (ci, der) in derived.iter().enumerate() {
+        let Some(c) = view[ci] else { continue };
         let original = &problem.constraints[der.original];
         let start = conic.n_rows();
         let cone_index = prov.cones.len();
@@ -229,9 +332,12 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
                 } else {
                     -1.0
                 };
+                // D from the constraint before elimination: the margin is a property
+                // of the LMI as written (verification uses the same D).
+                let pre = &rewritten[ci].matrix;
                 let margin = c.strict.then(|| Margin {
                     mu: margin_of(c, settings),
-                    d: (0..n).map(|i| margin_scale(m.get(i, i))).collect(),
+                    d: (0..n).map(|i| margin_scale(pre.get(i, i))).collect(),
                 });
                 if !c.strict && c.margin.is_some() {
                     notes.push(format!(
@@ -276,16 +382,16 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
         });
     }
 
-    if let Some(o) = &problem.objective {
+    if let (Some(o), Some(expr)) = (&problem.objective, &objective) {
         let sign = match o.sense {
             Sense::Minimize => 1.0,
             Sense::Maximize => -1.0,
         };
-        for &(id, v) in &o.expr.terms {
+        for &(id, v) in &expr.terms {
             conic.q[id] = sign * v;
         }
         conic.obj_sign = sign;
-        conic.obj_const = o.expr.constant;
+        conic.obj_const = expr.constant;
     }
 
     Ok(Compiled {
@@ -294,8 +400,48 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
         conic,
         provenance: prov,
         reduction_applied,
+        elimination,
         notes,
     })
+}
+
+/// The report's lines about the elimination.
+fn elimination_notes(e: &Elimination, rewritten: &[Cow<'_, Constraint>]) -> Vec<String> {
+    let names = |idx: &mut dyn Iterator<Item = usize>| {
+        let mut v: Vec<String> = Vec::new();
+        for i in idx {
+            let n = format!("`{}`", rewritten[i].name);
+            if !v.contains(&n) {
+                v.push(n);
+            }
+        }
+        v.join(", ")
+    };
+    let count = |n: usize, what: &str| format!("{n} {what}{}", if n == 1 { "" } else { "s" });
+    let mut out = vec![format!(
+        "equalities {} eliminated exactly: {} reduced, {} expressed in the others, {} dropped{}",
+        names(&mut e.removed.iter().copied()),
+        count(e.rows, "row"),
+        count(e.pivots.len(), "unknown"),
+        count(e.dependent, "dependent row"),
+        if e.unused.is_empty() {
+            String::new()
+        } else {
+            format!(
+                ", {} in no constraint fixed at 0",
+                count(e.unused.len(), "unknown")
+            )
+        }
+    )];
+    if let Some(inc) = &e.inconsistency {
+        out.push(format!(
+            "the equalities {} are inconsistent: an exact combination of {} of their rows reduces to 0 = {} (certified infeasible)",
+            names(&mut inc.combination.iter().map(|c| c.0)),
+            inc.combination.len(),
+            crate::text::fmt_num(crate::eliminate::to_f64(&inc.constant))
+        ));
+    }
+    out
 }
 
 #[cfg(test)]
@@ -309,6 +455,15 @@ mod tests {
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    /// Settings that hand equalities to the solver as `Zero` cones (the encoding these
+    /// tests check; the default eliminates them first, see `eliminated_*` below).
+    fn keep_equalities() -> SolverSettings {
+        SolverSettings {
+            eliminate: false,
+            ..SolverSettings::default()
+        }
     }
 
     /// A problem with every kind of constraint: a partitioned 3x3 strict LMI, an
@@ -348,7 +503,7 @@ mod tests {
         // compiled constraint, and its provenance must point at the same entry of the
         // original matrix; checked at random points against direct IR evaluation.
         let p = mixed();
-        let s = SolverSettings::default();
+        let s = keep_equalities();
         let c = compile(&p, &s).unwrap();
         c.conic.validate().unwrap();
         assert!(!c.reduction_applied);
@@ -382,7 +537,7 @@ mod tests {
     #[test]
     fn cones_rows_and_margins_by_hand() {
         let p = mixed();
-        let c = compile(&p, &SolverSettings::default()).unwrap();
+        let c = compile(&p, &keep_equalities()).unwrap();
         let cones: Vec<Cone> = c.conic.cones.clone();
         // lyap 2x2 → psd(2) (3 rows); blk 3x3 → psd(3) (6 rows); pos 1x1 → nonneg(1);
         // fix 1x2, not square → zero(2).
@@ -467,7 +622,7 @@ mod tests {
         b.eq("zero", 4, vec![vec![k(0.0), k(0.0)]]);
         b.maximize(lin(1.0, &[(x, 2.0)]), 5);
         let prob = b.build();
-        let c = compile(&prob, &SolverSettings::default()).unwrap();
+        let c = compile(&prob, &keep_equalities()).unwrap();
         // P == 0 with P symmetric: rows for (1,1), (1,2), (2,2) only; `zero` dropped.
         assert_eq!(c.conic.cones, vec![Cone::Zero(3)]);
         let entries: Vec<_> = c.provenance.rows.iter().map(|r| r.entry).collect();
@@ -476,6 +631,183 @@ mod tests {
         // maximize 2x + 1 → minimize −2x, obj_sign −1, constant 1.
         assert_eq!(c.conic.q[x], -2.0);
         assert_eq!((c.conic.obj_sign, c.conic.obj_const), (-1.0, 1.0));
+    }
+
+    #[test]
+    fn eliminated_equalities_leave_no_zero_cone_and_map_back_exactly() {
+        // `mixed` has fix: [1 + p11 + p22, 2t] == 0, i.e. t = 0 and p22 = −1 − p11
+        // (hand). With elimination the solver sees no Zero cone, two fewer unknowns,
+        // and every point it could return maps back to one where `fix` holds exactly.
+        let p = mixed();
+        let c = compile(&p, &SolverSettings::default()).unwrap();
+        assert!(!c.conic.cones.iter().any(|k| matches!(k, Cone::Zero(_))));
+        assert_eq!(c.conic.n_vars, p.num_vars() - 2);
+        assert_eq!(c.elimination.pivots.len(), 2);
+        let mut seed = 11;
+        for _ in 0..5 {
+            let y: Vec<f64> = (0..c.conic.n_vars).map(|_| lcg(&mut seed)).collect();
+            let x = c.elimination.to_original(&y);
+            let fix = &p.constraints[3];
+            assert_eq!(fix.name, "fix");
+            let exact = c.elimination.exact_point(&y).unwrap();
+            let r = crate::proof::exact_residual(&fix.matrix, &x, Some(&exact)).unwrap();
+            assert!(r.exact_zero);
+            // The slack of every cone is the rewritten LMI at y, which equals the
+            // original LMI at x up to the rounding of x (hand: entries are O(1)).
+            let slack = c.conic.slack(&y);
+            for (r, ro) in c.provenance.rows.iter().enumerate() {
+                let cone = &c.provenance.cones[ro.cone];
+                let orig = &p.constraints[cone.original];
+                let (i, j) = ro.original_entry;
+                let sc = match cone.cone {
+                    Cone::Psd(_) => svec::scale(i, j),
+                    _ => 1.0,
+                };
+                let shift = match &cone.margin {
+                    Some(m) if i == j => m.mu * m.d[i],
+                    _ => 0.0,
+                };
+                let want = sc * (cone.sign * orig.matrix.get(i, j).eval(&x)) - shift;
+                assert!(
+                    (slack[r] - want).abs() < 1e-12,
+                    "row {r}: {} vs {want}",
+                    slack[r]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn inconsistent_equalities_compile_to_an_infeasible_row() {
+        // x + y = 1 and 2x + 2y = 3: twice the first minus the second is 0 = −1 (hand).
+        let mut b = Builder::default();
+        let x = b.scalar("x", 1);
+        let y = b.scalar("y", 2);
+        b.eq("a", 3, vec![vec![lin(-1.0, &[(x, 1.0), (y, 1.0)])]]);
+        b.eq("b", 4, vec![vec![lin(-3.0, &[(x, 2.0), (y, 2.0)])]]);
+        b.psd("pos", 5, vec![vec![v(x, 1.0)]]);
+        let p = b.build();
+        let c = compile(&p, &SolverSettings::default()).unwrap();
+        let inc = c.elimination.inconsistency.as_ref().expect("inconsistent");
+        // Re-combine the original rows exactly: no unknown left, a nonzero constant.
+        let mut constant = num_rational::BigRational::from_integer(0.into());
+        let mut coefs = std::collections::BTreeMap::new();
+        for (ci, (i, j), m) in &inc.combination {
+            let e = p.constraints[*ci].matrix.get(*i, *j);
+            constant += m * crate::eliminate::rational(e.constant).unwrap();
+            for &(id, cf) in &e.terms {
+                *coefs
+                    .entry(id)
+                    .or_insert_with(|| num_rational::BigRational::from_integer(0.into())) +=
+                    m * crate::eliminate::rational(cf).unwrap();
+            }
+        }
+        assert!(
+            coefs
+                .values()
+                .all(|v| *v == num_rational::BigRational::from_integer(0.into()))
+        );
+        assert_eq!(constant, inc.constant);
+        assert_ne!(constant, num_rational::BigRational::from_integer(0.into()));
+        // The solver sees 0 = 1.
+        assert_eq!(c.conic.cones[0], Cone::Zero(1));
+        assert_eq!(c.conic.b[0], 1.0);
+        assert_eq!(c.conic.row(0).count(), 0);
+        assert!(c.notes.iter().any(|n| n.contains("inconsistent")));
+    }
+
+    /// `10^u · ±1` with `u` uniform in [−12, 12].
+    fn wide(seed: &mut u64) -> f64 {
+        let e = 12.0 * lcg(seed);
+        let s = if lcg(seed) < 0.0 { -1.0 } else { 1.0 };
+        s * 10f64.powf(e)
+    }
+
+    #[test]
+    fn elimination_property_over_wide_coefficients() {
+        // Random small systems of equalities with coefficients spanning 1e-12…1e12,
+        // beside a 1x1 LMI on every unknown. Consistent systems: at every point the
+        // solver could return, the exact residuals are zero and the f64 residuals are
+        // within 1e-9 of their terms. Made inconsistent (a combination of the rows
+        // with a nonzero constant added): always detected. The residuals are checked
+        // with `proof::exact_residual` and `verify::check_constraint` on the ORIGINAL
+        // constraints, independently of the elimination's own arithmetic.
+        let mut seed = 2024;
+        let settings = SolverSettings::default();
+        for case in 0..200 {
+            let n = 2 + (case % 5);
+            let m = 1 + (case % 3).min(n - 1);
+            let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
+            let mut consts = Vec::new();
+            for _ in 0..m {
+                let mut terms: Vec<(usize, f64)> = Vec::new();
+                for id in 0..n {
+                    if lcg(&mut seed) > -0.2 {
+                        terms.push((id, wide(&mut seed)));
+                    }
+                }
+                // An unknown of its own in every row (id n + r) makes the system
+                // consistent whatever the other coefficients (hand).
+                terms.push((n + rows.len(), wide(&mut seed)));
+                rows.push(terms);
+                consts.push(wide(&mut seed));
+            }
+            for inconsistent in [false, true] {
+                let mut b = Builder::default();
+                let ids: Vec<usize> = (0..n + m).map(|k| b.scalar(&format!("x{k}"), 1)).collect();
+                for (r, (terms, c)) in rows.iter().zip(&consts).enumerate() {
+                    let t: Vec<(usize, f64)> = terms.iter().map(|&(k, v)| (ids[k], v)).collect();
+                    b.eq(&format!("e{r}"), 2, vec![vec![lin(*c, &t)]]);
+                }
+                if inconsistent {
+                    // 2^k·row0 (exact in f64: a power of two) with its constant moved:
+                    // the rows then demand c₀·2^k = c₀·2^k + shift.
+                    let k = 2f64.powi((case % 61) as i32 - 30);
+                    let t: Vec<(usize, f64)> =
+                        rows[0].iter().map(|&(j, v)| (ids[j], k * v)).collect();
+                    let c = k * consts[0];
+                    // A shift that cannot round away.
+                    let shift = 1.0 + c.abs();
+                    b.eq("bad", 3, vec![vec![lin(c + shift, &t)]]);
+                }
+                for &id in &ids {
+                    b.psd("box", 4, vec![vec![lin(1e3, &[(id, 1.0)])]]);
+                }
+                let p = b.build();
+                let c = compile(&p, &settings).unwrap();
+                if inconsistent {
+                    assert!(
+                        c.elimination.inconsistency.is_some(),
+                        "case {case}: inconsistency not detected"
+                    );
+                    continue;
+                }
+                assert!(
+                    c.elimination.inconsistency.is_none(),
+                    "case {case}: consistent system reported inconsistent"
+                );
+                for _ in 0..3 {
+                    let y: Vec<f64> = (0..c.conic.n_vars).map(|_| 1e3 * lcg(&mut seed)).collect();
+                    let x = c.elimination.to_original(&y);
+                    let exact = c.elimination.exact_point(&y);
+                    for (k, con) in p.constraints.iter().enumerate() {
+                        if con.relation != Relation::Eq {
+                            continue;
+                        }
+                        let r =
+                            crate::proof::exact_residual(&con.matrix, &x, exact.as_ref()).unwrap();
+                        assert!(r.exact_zero, "case {case}: `{}` not exactly zero", con.name);
+                        let chk = crate::verify::check_constraint(k, con, &x, &settings);
+                        match chk.evidence {
+                            crate::verify::Evidence::Equality { max_rel, .. } => {
+                                assert!(max_rel <= 1e-9, "case {case}: relative residual {max_rel}")
+                            }
+                            _ => unreachable!(),
+                        }
+                    }
+                }
+            }
+        }
     }
 
     #[test]

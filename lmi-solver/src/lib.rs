@@ -18,6 +18,7 @@ pub mod lapack;
 
 pub mod compile;
 pub mod conic;
+pub mod eliminate;
 pub mod export;
 pub mod proof;
 pub mod reduce;
@@ -80,6 +81,20 @@ impl Outcome {
     /// True when the solver says solved and the verification agrees.
     pub fn verified(&self) -> bool {
         self.verification.as_ref().is_some_and(|v| v.verified)
+    }
+
+    /// The class the report states: a verified point is a solved outcome whatever the
+    /// solver's own status (it may have stopped short of its tolerances; the
+    /// optimality evidence says whether the point is shown optimal), and a solver that
+    /// claims "solved" for a point that does not verify has failed. So `solved` and
+    /// `verified` always agree, and "failed" never sits beside "verified: yes".
+    pub fn reported_class(&self) -> solve::StatusClass {
+        use solve::StatusClass as C;
+        match self.status().class() {
+            _ if self.verified() => C::Solved,
+            C::Solved => C::Failed,
+            c => c,
+        }
     }
 }
 

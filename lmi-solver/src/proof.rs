@@ -116,6 +116,11 @@ impl PsdProof {
     pub fn proved(&self) -> bool {
         matches!(self.outcome, ProofOutcome::Proved { .. })
     }
+
+    /// Proved positive definite (not only semidefinite).
+    pub fn definite(&self) -> bool {
+        matches!(self.outcome, ProofOutcome::Proved { definite: true })
+    }
 }
 
 // ---------------------------------------------------------------------------
@@ -195,11 +200,26 @@ fn ldexp(mut x: f64, mut k: i64) -> f64 {
 /// Accumulates exact sums of products of `f64`s.
 struct ExactSum {
     terms: Vec<(i128, i64)>,
+    big: Vec<(BigInt, i64)>,
 }
 
 impl ExactSum {
     fn new() -> Self {
-        ExactSum { terms: Vec::new() }
+        ExactSum {
+            terms: Vec::new(),
+            big: Vec::new(),
+        }
+    }
+
+    /// Adds `a·m·2^e` exactly for an integer `m`; `false` when `a` is not finite.
+    fn add_big_product(&mut self, a: f64, m: &BigInt, e: i64) -> bool {
+        let Some((ma, ea)) = decode(a) else {
+            return false;
+        };
+        if ma != 0 && !m.is_zero() {
+            self.big.push((BigInt::from(ma) * m, ea + e));
+        }
+        true
     }
 
     /// Adds `a·b` exactly; `false` when a factor is not finite.
@@ -219,28 +239,92 @@ impl ExactSum {
     }
 
     fn finish(self) -> Dyadic {
-        let Some(emin) = self.terms.iter().map(|t| t.1).min() else {
+        let Some(emin) = self
+            .terms
+            .iter()
+            .map(|t| t.1)
+            .chain(self.big.iter().map(|t| t.1))
+            .min()
+        else {
             return Dyadic::zero();
         };
         let mut m = BigInt::zero();
         for (tm, te) in self.terms {
             m += BigInt::from(tm) << ((te - emin) as usize);
         }
+        for (tm, te) in self.big {
+            m += tm << ((te - emin) as usize);
+        }
         Dyadic { m, e: emin }
     }
 }
 
+/// A point with exact rational coordinates `xₖ = numₖ / den` (`den > 0`), for points
+/// that are not `f64`s: the original point after exact elimination of equalities
+/// ([`crate::eliminate`]). Every statement about `den·M(x)` is one about `M(x)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExactPoint {
+    /// The nearest `f64` of every coordinate.
+    pub approx: Vec<f64>,
+    /// Rigorous upper bounds of `|xₖ − approxₖ|`.
+    pub delta: Vec<f64>,
+    pub num: Vec<Dyadic>,
+    pub den: BigInt,
+}
+
+impl ExactPoint {
+    /// `true` when every coordinate is exactly its `f64` (then the `f64` point is exact).
+    pub fn is_float(&self) -> bool {
+        self.delta.iter().all(|d| *d == 0.0)
+    }
+}
+
+/// `d / den` rounded (for reports only).
+fn over(d: &Dyadic, den: &BigInt) -> f64 {
+    if den == &BigInt::from(1) {
+        return d.to_f64();
+    }
+    let q = num_rational::BigRational::new(d.m.clone(), den.clone());
+    let v = q.to_f64().unwrap_or(f64::NAN);
+    ldexp(v, d.e)
+}
+
 /// `sign·e(x)` exactly, minus `shift_a·shift_b` exactly when given; `None` when a
-/// number is not finite.
-fn exact_entry(e: &LinExpr, x: &[f64], sign: f64, shift: Option<(f64, f64)>) -> Option<Dyadic> {
+/// number is not finite. With an exact point, `den·(…)` (the same sign and zero
+/// pattern).
+fn exact_entry(
+    e: &LinExpr,
+    x: &[f64],
+    exact: Option<&ExactPoint>,
+    sign: f64,
+    shift: Option<(f64, f64)>,
+) -> Option<Dyadic> {
     let mut s = ExactSum::new();
-    let mut ok = s.add(sign * e.constant);
-    for &(id, c) in &e.terms {
-        ok &= s.add_product(sign * c, x[id]);
-    }
-    if let Some((a, b)) = shift {
-        ok &= s.add_product(-a, b);
-    }
+    let ok = match exact {
+        None => {
+            let mut ok = s.add(sign * e.constant);
+            for &(id, c) in &e.terms {
+                ok &= s.add_product(sign * c, x[id]);
+            }
+            if let Some((a, b)) = shift {
+                ok &= s.add_product(-a, b);
+            }
+            ok
+        }
+        Some(p) => {
+            let mut ok = s.add_big_product(sign * e.constant, &p.den, 0);
+            for &(id, c) in &e.terms {
+                ok &= s.add_big_product(sign * c, &p.num[id].m, p.num[id].e);
+            }
+            if let Some((a, b)) = shift {
+                ok &= match decode(b) {
+                    Some((mb, eb)) => s.add_big_product(-a, &(BigInt::from(mb) * &p.den), eb),
+                    None => false,
+                };
+            }
+            ok
+        }
+    };
     ok.then(|| s.finish())
 }
 
@@ -253,14 +337,22 @@ pub struct ExactResidual {
     pub residuals: Vec<f64>,
 }
 
-/// The exact residuals `M(x)ᵢⱼ` of an equality; `None` when a number is not finite.
-pub fn exact_residual(m: &AffineMatrix, x: &[f64]) -> Option<ExactResidual> {
+/// The exact residuals `M(x)ᵢⱼ` of an equality, at `x` or at the exact point when
+/// given; `None` when a number is not finite.
+pub fn exact_residual(
+    m: &AffineMatrix,
+    x: &[f64],
+    exact: Option<&ExactPoint>,
+) -> Option<ExactResidual> {
     let mut exact_zero = true;
     let mut residuals = Vec::with_capacity(m.entries.len());
     for e in &m.entries {
-        let d = exact_entry(e, x, 1.0, None)?;
+        let d = exact_entry(e, x, exact, 1.0, None)?;
         exact_zero &= d.is_zero();
-        residuals.push(d.to_f64());
+        residuals.push(match exact {
+            Some(p) => over(&d, &p.den),
+            None => d.to_f64(),
+        });
     }
     Some(ExactResidual {
         exact_zero,
@@ -275,7 +367,10 @@ pub fn exact_residual(m: &AffineMatrix, x: &[f64]) -> Option<ExactResidual> {
 pub struct LmiAtPoint<'a> {
     pub matrix: &'a AffineMatrix,
     pub sign: f64,
+    /// The point (with an exact point: its rounding, used for estimates only).
     pub x: &'a [f64],
+    /// The exact point when `x` is only its rounding.
+    pub exact: Option<&'a ExactPoint>,
     /// `(μ, d)` for strict LMIs.
     pub shift: Option<(f64, &'a [f64])>,
 }
@@ -339,9 +434,13 @@ pub fn prove_exact(lmi: &LmiAtPoint<'_>) -> PsdProof {
     let mut entries: Vec<Dyadic> = Vec::with_capacity(n * (n + 1) / 2);
     for j in 0..n {
         for i in 0..=j {
-            let Some(mut d) =
-                exact_entry(lmi.matrix.get(i, j), lmi.x, lmi.sign, lmi.shift_of(i, j))
-            else {
+            let Some(mut d) = exact_entry(
+                lmi.matrix.get(i, j),
+                lmi.x,
+                lmi.exact,
+                lmi.sign,
+                lmi.shift_of(i, j),
+            ) else {
                 return result(ProofOutcome::Inconclusive);
             };
             d.e += w[i] + w[j];
@@ -458,6 +557,14 @@ pub fn prove_float(lmi: &LmiAtPoint<'_>) -> PsdProof {
             if let Some((mu, d)) = lmi.shift_of(i, j) {
                 coefs.push((-(mu * scale), d));
             }
+            // With an exact point, x is its rounding: |Σ cₖ(x*ₖ − xₖ)| ≤ Σ|cₖ|·δₖ
+            // (the sum's own rounding is covered by γ and SAFETY below).
+            let pert = lmi.exact.map_or(0.0, |p| {
+                e.terms
+                    .iter()
+                    .map(|&(id, c)| (c * scale).abs() * p.delta[id])
+                    .sum::<f64>()
+            });
             let mut sum = 0.0f64;
             let mut abs = 0.0f64;
             let mut products = 0usize;
@@ -474,7 +581,9 @@ pub fn prove_float(lmi: &LmiAtPoint<'_>) -> PsdProof {
             // The shift's μ·scale is itself a product; the other scalings are exact.
             let k = coefs.len() + 1;
             let underflow = (products as f64 + 2.0) * ldexp(1.0, -1074);
-            let bound = gamma(k) * abs * SAFETY + underflow;
+            let bound = gamma(k) * abs * SAFETY
+                + pert * (1.0 + gamma(e.terms.len() + 2)) * SAFETY
+                + underflow;
             if !sum.is_finite() || !bound.is_finite() {
                 return out;
             }
@@ -555,6 +664,7 @@ pub fn prove_dense(n: usize, a: &[f64], method: ProofMethod) -> PsdProof {
         matrix: &matrix,
         sign: 1.0,
         x: &[],
+        exact: None,
         shift: None,
     };
     match method {
@@ -685,6 +795,7 @@ mod tests {
             matrix: &matrix,
             sign: 1.0,
             x: &x,
+            exact: None,
             shift,
         };
         assert_eq!(proved(&prove_exact(&lmi(None))), Some(false));
@@ -698,6 +809,7 @@ mod tests {
             matrix: &matrix,
             sign: -1.0,
             x: &x,
+            exact: None,
             shift: None,
         };
         assert_eq!(prove_exact(&neg).outcome, ProofOutcome::Disproved);
@@ -710,7 +822,7 @@ mod tests {
                 terms: vec![(0, 0.1), (1, 0.2)],
             }],
         };
-        let r = exact_residual(&eq, &x).unwrap();
+        let r = exact_residual(&eq, &x, None).unwrap();
         assert!(!r.exact_zero);
         // By hand: the doubles are 0.1 + 2^-54·0.4, 0.2 + 2^-53·0.4, 0.3 − 2^-54·0.4
         // (to the printed digits); their exact sum is 2^-55, while f64 evaluation

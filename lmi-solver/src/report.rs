@@ -249,7 +249,7 @@ fn ms(s: f64) -> String {
 pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
     let mut out = String::new();
     let raw = &outcome.raw;
-    let class = raw.status.class();
+    let class = outcome.reported_class();
     let _ = writeln!(out, "file: {}", problem.file);
     let _ = writeln!(
         out,
@@ -637,7 +637,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
     let report = JsonReport {
         format: REPORT_FORMAT,
         file: &problem.file,
-        status: raw.status.class().as_str(),
+        status: outcome.reported_class().as_str(),
         verified: outcome.verified(),
         objective: outcome
             .solution

@@ -3,6 +3,8 @@
 //! Stage: [`RawSolution`] (+ the original `LmiProblem` and the [`Compiled`] problem)
 //! → [`retrieve`] → [`Solution`].
 //!
+//! - Unknowns: the solver's values mapped back through the exact elimination of
+//!   equalities ([`crate::eliminate`]; the identity without equalities).
 //! - Variables: every declaration is rebuilt as a dense matrix from its scalar
 //!   unknowns: `sym` from its upper-triangle unknowns (mirrored), `diag` with zero
 //!   off-diagonal entries, scalars as `1x1`.
@@ -40,8 +42,11 @@ pub struct ConstraintDual {
 pub struct Solution {
     /// Every declared variable by name.
     pub variables: BTreeMap<String, DenseMatrix>,
-    /// The scalar unknowns, indexed by `VarId`.
+    /// The scalar unknowns, indexed by `VarId` (rounded from `exact` when given).
     pub x: Vec<f64>,
+    /// The exact point when equalities were eliminated ([`crate::eliminate`]): the
+    /// eliminated unknowns are rationals that `x` only rounds. `None`: `x` is exact.
+    pub exact: Option<crate::proof::ExactPoint>,
     /// `None` for a feasibility problem.
     pub objective: Option<f64>,
     /// One per compiled cone, in order.
@@ -78,9 +83,20 @@ pub fn variables_from_x(problem: &LmiProblem, x: &[f64]) -> BTreeMap<String, Den
 /// declarations and objective; only constraints differ, see `compiled.shapes`).
 pub fn retrieve(original: &LmiProblem, compiled: &Compiled, raw: &RawSolution) -> Solution {
     let conic = &compiled.conic;
-    let x = raw.x.clone();
+    let elim = &compiled.elimination;
+    let (x, exact) = if elim.pivots.is_empty() {
+        (elim.to_original(&raw.x), None)
+    } else {
+        match elim.exact_rationals(&raw.x) {
+            Some(r) => (
+                r.iter().map(crate::eliminate::to_f64).collect(),
+                Some(crate::eliminate::exact_point_of(&r)),
+            ),
+            None => (elim.to_original(&raw.x), None),
+        }
+    };
     let objective = original.objective.as_ref().map(|_| {
-        let qx: f64 = conic.q.iter().zip(&x).map(|(q, x)| q * x).sum();
+        let qx: f64 = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
         conic.obj_sign * qx + conic.obj_const
     });
     let mut duals = Vec::with_capacity(compiled.provenance.cones.len());
@@ -116,6 +132,7 @@ pub fn retrieve(original: &LmiProblem, compiled: &Compiled, raw: &RawSolution) -
     Solution {
         variables: variables_from_x(original, &x),
         x,
+        exact,
         objective,
         duals,
     }

@@ -94,6 +94,9 @@ pub struct SolverSettings {
     pub psd_tol: f64,
     /// Apply the reduction rewrite ([`crate::reduce`]). Default `true`.
     pub reduce: bool,
+    /// Eliminate equalities exactly before the solve ([`crate::eliminate`]).
+    /// Default `true`.
+    pub eliminate: bool,
     /// Rescaling before the solve ([`crate::scale`]). Default `auto`.
     pub scaling: ScalingMode,
     /// Centring tolerance `τ` (`0` = off): after an optimal solve, re-solve with the
@@ -117,6 +120,7 @@ impl Default for SolverSettings {
             eq_tol: 1e-7,
             psd_tol: 1e-7,
             reduce: true,
+            eliminate: true,
             scaling: ScalingMode::Auto,
             centre: 0.0,
         }
@@ -173,6 +177,10 @@ pub const KNOWN_OPTIONS: &[(&str, &str)] = &[
     (
         "reduce",
         "remove structurally zero diagonal blocks of non-strict LMIs: true/false (default true)",
+    ),
+    (
+        "eliminate",
+        "eliminate equalities exactly before the solve: true/false (default true)",
     ),
     (
         "scaling",
@@ -398,6 +406,7 @@ impl SolverSettings {
             }
             "verbose" => self.verbose = boolean()?,
             "reduce" => self.reduce = boolean()?,
+            "eliminate" => self.eliminate = boolean()?,
             _ => return Err(err("unknown option".to_string())),
         }
         Ok(())

@@ -443,7 +443,12 @@ pub fn solve_with_strategy(
             let from = (!first.attempt.accept() && first.raw.status.has_primal_point())
                 .then(|| first.raw.x.clone());
             if let Some(x) = from {
-                let groups: Vec<usize> = problem.scalars.iter().map(|s| s.decl).collect();
+                let groups: Vec<usize> = compiled
+                    .elimination
+                    .columns
+                    .iter()
+                    .map(|&v| problem.scalars[v].decl)
+                    .collect();
                 let sol = scale::from_solution(conic, &x, &groups, &data);
                 if !sol.is_identity() && sol != data {
                     tried.push(evaluate(
@@ -520,7 +525,7 @@ pub fn solve_with_strategy(
     }
     let t0 = std::time::Instant::now();
     if let (Some(sol), Some(v)) = (&out.solution, &mut out.verification) {
-        verify::prove(problem, &sol.x, settings, v);
+        verify::prove(problem, &sol.x, sol.exact.as_ref(), settings, v);
     }
     out.times[2] += t0.elapsed().as_secs_f64();
     Ok(out)

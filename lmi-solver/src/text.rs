@@ -100,6 +100,11 @@ fn push_term(out: &mut String, coef: f64, var: &str, first: bool) {
 
 /// `const + coef*x…` with unknowns written `x<id>`; `0` for a structurally zero entry.
 pub fn lin_to_text(e: &LinExpr) -> String {
+    lin_to_text_as(e, "x")
+}
+
+/// [`lin_to_text`] with unknowns written `<prefix><id>`.
+fn lin_to_text_as(e: &LinExpr, prefix: &str) -> String {
     let mut out = String::new();
     let mut first = true;
     if e.constant != 0.0 {
@@ -107,7 +112,7 @@ pub fn lin_to_text(e: &LinExpr) -> String {
         first = false;
     }
     for &(id, c) in &e.terms {
-        push_term(&mut out, c, &format!("x{id}"), first);
+        push_term(&mut out, c, &format!("{prefix}{id}"), first);
         first = false;
     }
     if first {
@@ -154,6 +159,49 @@ fn write_variables(out: &mut String, p: &LmiProblem) {
         for id in d.first..d.first + d.count {
             let _ = writeln!(out, "    x{id} = {}", p.scalar_name(id));
         }
+    }
+}
+
+/// The exact elimination of equalities: the solver's unknowns (columns) and the
+/// eliminated unknowns as affine forms in them (coefficients rounded for reading).
+fn write_elimination(out: &mut String, p: &LmiProblem, e: &crate::eliminate::Elimination) {
+    if e.is_identity() {
+        return;
+    }
+    let col_of = e.column_of();
+    let _ = writeln!(
+        out,
+        "solver unknowns {} (y: the free unknowns after exact elimination of the equalities)",
+        e.columns.len()
+    );
+    for (k, &v) in e.columns.iter().enumerate() {
+        let _ = writeln!(out, "  y{k} = x{v} = {}", p.scalar_name(v));
+    }
+    if !e.pivots.is_empty() {
+        let _ = writeln!(
+            out,
+            "eliminated unknowns {} (exact rationals, shown rounded)",
+            e.pivots.len()
+        );
+    }
+    for piv in &e.pivots {
+        let form = LinExpr {
+            constant: crate::eliminate::to_f64(&piv.constant),
+            terms: piv
+                .terms
+                .iter()
+                .filter_map(|(id, c)| col_of[*id].map(|k| (k, crate::eliminate::to_f64(c))))
+                .collect(),
+        };
+        let text = lin_to_text_as(&form, "y");
+        let _ = writeln!(out, "  x{} = {} = {text}", piv.var, p.scalar_name(piv.var));
+    }
+    for &v in &e.unused {
+        let _ = writeln!(
+            out,
+            "  x{v} = {} = 0 (in no constraint after the elimination)",
+            p.scalar_name(v)
+        );
     }
 }
 
@@ -281,13 +329,20 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
     );
     out.push('\n');
     write_variables(&mut out, original);
+    write_elimination(&mut out, original, &compiled.elimination);
     out.push('\n');
     write_objective(&mut out, original);
+    // Solver unknowns are `x` without elimination, `y` with it (see above).
+    let col = if compiled.elimination.is_identity() {
+        "x"
+    } else {
+        "y"
+    };
     let mut q = String::new();
     let mut first = true;
     for (id, &v) in conic.q.iter().enumerate() {
         if v != 0.0 {
-            push_term(&mut q, v, &format!("x{id}"), first);
+            push_term(&mut q, v, &format!("{col}{id}"), first);
             first = false;
         }
     }
@@ -366,11 +421,11 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
                 fmt_num(conic.b[r])
             );
             let mut any = false;
-            for (col, v) in conic.row(r) {
+            for (c, v) in conic.row(r) {
                 if !any {
                     line.push(' ');
                 }
-                push_term(&mut line, v, &format!("x{col}"), !any);
+                push_term(&mut line, v, &format!("{col}{c}"), !any);
                 any = true;
             }
             if !any {

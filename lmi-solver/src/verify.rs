@@ -13,18 +13,21 @@
 //! when structurally zero), the evidence is `λ = λ_min(D^{-1/2} S D^{-1/2})` of the
 //! sign-adjusted matrix `S`, computed with faer's self-adjoint eigenvalue solver.
 //! `scale` is the largest scaled entry magnitude `max_ij m_ij / √(dᵢdⱼ)`, where
-//! `m_ij = max(|c₀| + Σ|cₖxₖ|, max(|c₀|, |cₖ|))` bounds the size of the terms of
-//! entry `(i,j)` (the second part keeps an entry whose terms all vanish from having
-//! no scale at all).
-//! - strict, margin `μ`: `Holds` if `λ ≥ μ`; `HoldsWithinTol` if `λ > 0` and
-//!   `λ ≥ μ − psd_tol·scale`; otherwise `Violated { by: μ − λ }`;
+//! `m_ij = |c₀| + Σ|cₖxₖ|` is the size of the terms of entry `(i,j)` AT THE POINT
+//! (never a raw coefficient: a weight of 1e10 on an unknown of size 1e-11 is a term
+//! of size 0.1, and a tolerance built from the raw 1e10 would be vacuous).
+//! - strict, margin `μ`: `Holds` if `λ ≥ μ` and `λ > 0`; `HoldsWithinTol` if `λ > 0`
+//!   and `λ ≥ μ − tol` with `tol = min(psd_tol·scale, μ)` (never more than the
+//!   margin, so a strict LMI with `μ = 0` needs `λ > 0`); otherwise `Violated`;
 //! - non-strict: `Holds` if `λ ≥ 0`; `HoldsWithinTol` if `λ ≥ −psd_tol·scale`;
 //!   otherwise `Violated { by: −λ }`.
 //!
 //! Equalities: for every entry the residual `r = M(x)_ij` and the relative residual
-//! `|r| / max(1e-300, m_ij)` with `m_ij` as above. `Holds` if every residual is
+//! `|r| / m_ij` with `m_ij` as above (`0` when `r = 0`). `Holds` if every residual is
 //! exactly `0`, `HoldsWithinTol` if the largest relative residual is `≤ eq_tol`
-//! (default `1e-7`), otherwise `Violated { by: largest relative residual }`.
+//! (default `1e-7`), otherwise `Violated { by: largest relative residual }`. After the
+//! exact elimination of [`crate::eliminate`] the solver never sees an equality, and
+//! the proof shows the exact residual zero at the exact point.
 //!
 //! Objective: recomputed from the IR at `x` and compared with the solver's reported
 //! value; consistent if they differ by at most [`OBJECTIVE_REL_TOL`] relative to the
@@ -33,20 +36,25 @@
 //! The overall verdict is the weakest constraint verdict; `verified` additionally
 //! requires a consistent objective.
 //!
-//! Rigorous checks ([`prove`], run by the strategy on the reported answer only):
-//! each LMI's `sign·M(x) − μD` is shown positive semidefinite for the exact binary
-//! values of the data and the point by [`crate::proof`] (exact LDLᵀ up to
-//! [`crate::proof::EXACT_MAX_N`], a rigorous floating-point bound above); a proof
-//! raises the verdict to [`Verdict::Proved`]. A strict LMI whose margin cannot be
-//! proved gets a second attempt at `M(x) ≻ 0` without margin, reported alongside.
-//! Equalities are proved when their exact residual is zero (rare in floating point);
-//! otherwise they hold within `eq_tol` relative, as documented above.
-//! [`check_optimality`] adds evidence about the objective (not a proof).
+//! Rigorous checks ([`prove`], run by the strategy on the reported answer only), at
+//! the exact point (the rationals that `x` rounds when equalities were eliminated):
+//! each LMI's `sign·M(x) − μD` is tested for positive semidefiniteness by
+//! [`crate::proof`] (exact LDLᵀ up to [`crate::proof::EXACT_MAX_N`], a rigorous
+//! floating-point bound above). The proof moves the verdict both ways:
+//! - proved (for a strict LMI with `μ = 0`: proved positive DEFINITE) → `Proved`;
+//! - strict, margin not proved: `M ≻ 0` is tested without the margin; proved definite
+//!   → at most `HoldsWithinTol`; singular or refuted → `Violated`;
+//! - non-strict, refuted: `S + tol·D ⪰ 0` is tested (the statement within its
+//!   tolerance); proved → at most `HoldsWithinTol`; refuted → `Violated`.
+//!
+//! Equalities are proved when their exact residual is zero; a nonzero exact residual
+//! caps the verdict at `HoldsWithinTol`. [`check_optimality`] adds evidence about the
+//! objective (not a proof).
 
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Loc, Relation};
 
 use crate::compile::{margin_of, margin_scale};
-use crate::proof::{self as rigorous, LmiAtPoint, PsdProof};
+use crate::proof::{self as rigorous, ExactPoint, LmiAtPoint, ProofOutcome, PsdProof};
 use crate::solve::SolverSettings;
 
 /// Relative tolerance of the objective consistency check.
@@ -150,6 +158,9 @@ pub enum Proof {
     Lmi {
         at_margin: PsdProof,
         definite: Option<PsdProof>,
+        /// A non-strict LMI whose exact test failed: `S + tol·D ⪰ 0`, i.e. whether it
+        /// holds within its tolerance.
+        within_tol: Option<PsdProof>,
     },
     /// The exact residuals of an equality: `exact_zero`, else the largest one
     /// (rounded once to `f64`).
@@ -172,10 +183,18 @@ impl Proof {
             Proof::Lmi {
                 at_margin,
                 definite,
+                within_tol,
             } => {
                 let mut t = format!("{} {}", at_margin.method.as_str(), outcome(at_margin));
                 if let Some(d) = definite {
                     t += &format!("; without the margin: {} {}", d.method.as_str(), outcome(d));
+                }
+                if let Some(w) = within_tol {
+                    t += &format!(
+                        "; within the tolerance: {} {}",
+                        w.method.as_str(),
+                        outcome(w)
+                    );
                 }
                 t
             }
@@ -210,20 +229,13 @@ pub struct Verification {
     pub verified: bool,
 }
 
-/// `m_ij` of the module docs: the magnitude of an entry's terms at `x`, floored by
-/// the magnitude of its coefficients.
+/// `m_ij` of the module docs: the magnitude of an entry's terms at `x`,
+/// `|c₀| + Σ|cₖxₖ|` (never a raw coefficient: a coefficient of 1e10 on an unknown of
+/// size 1e-11 is a term of size 0.1).
 fn term_scale(e: &LinExpr, x: &[f64]) -> f64 {
-    let at_x = e
-        .terms
-        .iter()
-        .fold(e.constant.abs(), |acc, &(id, c)| acc + (c * x[id]).abs());
-    at_x.max(margin_scale_raw(e))
-}
-
-fn margin_scale_raw(e: &LinExpr) -> f64 {
     e.terms
         .iter()
-        .fold(e.constant.abs(), |acc, &(_, c)| acc.max(c.abs()))
+        .fold(e.constant.abs(), |acc, &(id, c)| acc + (c * x[id]).abs())
 }
 
 /// Checks one constraint at `x`.
@@ -248,7 +260,9 @@ pub fn check_constraint(
                     let e = m.get(i, j);
                     let r = e.eval(x);
                     nan |= r.is_nan();
-                    let rel = r.abs() / term_scale(e, x).max(1e-300);
+                    // |r| ≤ its terms' size, so a zero size means r = 0.
+                    let size = term_scale(e, x);
+                    let rel = if r == 0.0 { 0.0 } else { r.abs() / size };
                     max_abs = max_abs.max(r.abs());
                     if rel > max_rel || (worst.is_none() && r != 0.0) {
                         max_rel = rel;
@@ -308,11 +322,16 @@ pub fn check_constraint(
                     Err(_) => f64::NAN,
                 }
             };
-            let tol = settings.psd_tol * scale;
             let margin = (c.strict).then(|| margin_of(c, settings));
+            // Never more than the margin (strict) and a small fraction of the size of
+            // the entries at the point (non-strict).
+            let tol = match margin {
+                Some(mu) => (settings.psd_tol * scale).min(mu),
+                None => settings.psd_tol * scale,
+            };
             let verdict = match margin {
                 Some(mu) => {
-                    if min_eig >= mu {
+                    if min_eig >= mu && min_eig > 0.0 {
                         Verdict::Holds
                     } else if min_eig > 0.0 && min_eig >= mu - tol {
                         Verdict::HoldsWithinTol
@@ -357,11 +376,20 @@ pub fn check_constraint(
     }
 }
 
-/// The rigorous check of one constraint at `x` (see [`crate::proof`]).
-pub fn prove_constraint(c: &Constraint, x: &[f64], settings: &SolverSettings) -> Proof {
+/// The rigorous check of one constraint at `x`, or at the exact point that `x`
+/// rounds (see [`crate::proof`]). `tol` is the constraint's verification tolerance
+/// in the scaled units of [`Evidence::Lmi`] (used for the within-tolerance attempt
+/// of a non-strict LMI whose exact test fails).
+pub fn prove_constraint(
+    c: &Constraint,
+    x: &[f64],
+    exact: Option<&ExactPoint>,
+    tol: f64,
+    settings: &SolverSettings,
+) -> Proof {
     let m = &c.matrix;
     match c.relation {
-        Relation::Eq => match rigorous::exact_residual(m, x) {
+        Relation::Eq => match rigorous::exact_residual(m, x, exact) {
             Some(r) => Proof::Equality {
                 exact_zero: r.exact_zero,
                 max_abs: r.residuals.iter().fold(0.0f64, |a, v| a.max(v.abs())),
@@ -381,34 +409,119 @@ pub fn prove_constraint(c: &Constraint, x: &[f64], settings: &SolverSettings) ->
                     matrix: m,
                     sign,
                     x,
+                    exact,
                     shift,
                 })
             };
             let at_margin = at(mu.map(|mu| (mu, d.as_slice())));
-            let definite = (c.strict && !at_margin.proved()).then(|| at(None));
+            // Strict with margin 0: only a proof of definiteness shows M ≻ 0.
+            let shown =
+                at_margin.proved() && (mu.is_none_or(|mu| mu > 0.0) || at_margin.definite());
+            let definite = (c.strict && !shown).then(|| at(None));
+            let within_tol =
+                (!c.strict && at_margin.outcome == ProofOutcome::Disproved && tol > 0.0)
+                    .then(|| at(Some((-tol, d.as_slice()))));
             Proof::Lmi {
                 at_margin,
                 definite,
+                within_tol,
             }
         }
     }
 }
 
-/// Adds the rigorous check to every constraint of `v` and raises the verdicts that
-/// it proves to [`Verdict::Proved`] (a proof overrides a floating-point verdict:
-/// it is about the same exact numbers). The overall verdict is recomputed.
-pub fn prove(problem: &LmiProblem, x: &[f64], settings: &SolverSettings, v: &mut Verification) {
+/// The verdict that a proof leaves: raised to [`Verdict::Proved`] when the statement
+/// is proved, lowered when an exact test refutes what the floating-point check said.
+fn verdict_after_proof(
+    c: &Constraint,
+    chk: &ConstraintCheck,
+    p: &Proof,
+    settings: &SolverSettings,
+) -> Verdict {
+    let v = chk.verdict;
+    let cap = |v: Verdict, at_most: Verdict| {
+        if v.rank() > at_most.rank() {
+            at_most
+        } else {
+            v
+        }
+    };
+    let violated = || match chk.evidence {
+        Evidence::Lmi {
+            min_eig,
+            margin,
+            tol,
+            ..
+        } => Verdict::Violated {
+            by: (margin.unwrap_or(0.0) - min_eig).max(tol).max(0.0),
+        },
+        Evidence::Equality { max_rel, .. } => Verdict::Violated { by: max_rel },
+    };
+    match p {
+        Proof::NotFinite => cap(v, Verdict::Violated { by: f64::NAN }),
+        Proof::Equality {
+            exact_zero: true, ..
+        } => Verdict::Proved,
+        Proof::Equality { .. } => cap(v, Verdict::HoldsWithinTol),
+        Proof::Lmi {
+            at_margin,
+            definite,
+            within_tol,
+        } => {
+            let mu = c.strict.then(|| margin_of(c, settings));
+            let shown =
+                at_margin.proved() && (mu.is_none_or(|mu| mu > 0.0) || at_margin.definite());
+            if shown {
+                return Verdict::Proved;
+            }
+            if c.strict {
+                match definite.map(|d| d.outcome) {
+                    // M ≻ 0 itself is proved; the margin is not (or not shown).
+                    Some(ProofOutcome::Proved { definite: true }) => {
+                        cap(v, Verdict::HoldsWithinTol)
+                    }
+                    // Singular or indefinite: the strict inequality is false.
+                    Some(ProofOutcome::Proved { definite: false })
+                    | Some(ProofOutcome::Disproved) => violated(),
+                    _ if at_margin.outcome == ProofOutcome::Disproved => {
+                        cap(v, Verdict::HoldsWithinTol)
+                    }
+                    _ => v,
+                }
+            } else {
+                match (at_margin.outcome, within_tol.map(|w| w.outcome)) {
+                    (ProofOutcome::Disproved, Some(ProofOutcome::Proved { .. })) => {
+                        cap(v, Verdict::HoldsWithinTol)
+                    }
+                    (ProofOutcome::Disproved, Some(ProofOutcome::Disproved)) => violated(),
+                    (ProofOutcome::Disproved, _) => cap(v, Verdict::HoldsWithinTol),
+                    _ => v,
+                }
+            }
+        }
+    }
+}
+
+/// Adds the rigorous check to every constraint of `v` at `x` (or at the exact point
+/// `x` rounds) and adjusts the verdicts: a proof raises a verdict to
+/// [`Verdict::Proved`], an exact refutation lowers it (to within tolerance when the
+/// tolerance-shifted statement is proved, else to violated). The overall verdict is
+/// recomputed.
+pub fn prove(
+    problem: &LmiProblem,
+    x: &[f64],
+    exact: Option<&ExactPoint>,
+    settings: &SolverSettings,
+    v: &mut Verification,
+) {
     for chk in &mut v.constraints {
         let c = &problem.constraints[chk.index];
-        let p = prove_constraint(c, x, settings);
-        let proved = match &p {
-            Proof::Lmi { at_margin, .. } => at_margin.proved(),
-            Proof::Equality { exact_zero, .. } => *exact_zero,
-            Proof::NotFinite => false,
+        let tol = match chk.evidence {
+            Evidence::Lmi { tol, .. } => tol,
+            Evidence::Equality { .. } => 0.0,
         };
-        if proved {
-            chk.verdict = Verdict::Proved;
-        }
+        let p = prove_constraint(c, x, exact, tol, settings);
+        chk.verdict = verdict_after_proof(c, chk, &p, settings);
         chk.proof = Some(p);
     }
     v.verdict = v
