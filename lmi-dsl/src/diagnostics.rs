@@ -132,6 +132,7 @@ pub mod codes {
     pub const ARG_SHAPE: &str = "E0311";
     pub const PARAM_SHAPE: &str = "E0312";
     pub const SCALAR_IN_BLOCK: &str = "E0313";
+    pub const NOTHING_TO_SOLVE: &str = "E0314";
     // Linearity and numerics.
     pub const BILINEAR: &str = "E0400";
     pub const NONCONSTANT_OPERAND: &str = "E0401";

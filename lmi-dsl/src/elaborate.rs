@@ -126,10 +126,41 @@ enum Binding {
 
 /// Everything the elaborator produces besides the problem: used by `--emit` and tests.
 pub struct Elaborated {
+    /// `None` when there are errors, or when something was dropped (see `dropped`).
     pub problem: Option<ir::LmiProblem>,
     pub diagnostics: Vec<Diagnostic>,
+    /// Statements left out of the problem because a value they need is
+    /// `Value::Error`. That is only right when an error explains it: when no stage
+    /// reported one, the caller must report these as internal errors (see
+    /// [`Dropped::internal_error`]), never solve the smaller problem.
+    pub dropped: Vec<Dropped>,
     /// In reinterpretation mode: the numeric arguments of every construct call.
     pub construct_calls: Vec<ConstructCall>,
+}
+
+/// A statement (or part of one) that elaboration left out because a value it needs is
+/// `Value::Error`.
+#[derive(Clone, Debug)]
+pub struct Dropped {
+    /// What was left out, e.g. "constraint `lyap`".
+    pub what: String,
+    pub span: Span,
+}
+
+impl Dropped {
+    /// The diagnostic for a drop that no error explains: an internal error, so that a
+    /// constraint never disappears silently from the problem that is solved.
+    pub fn internal_error(&self) -> Diagnostic {
+        Diagnostic::error(
+            codes::INTERNAL,
+            format!(
+                "internal error: {} evaluated to an error value, but no error was reported",
+                self.what
+            ),
+        )
+        .at(self.span, "left out of the problem")
+        .with_note("lmi does not solve a problem with a silently missing part; please report this")
+    }
 }
 
 /// The arguments of a construct (`disk(X, PA, c, r)`, `hinf(...)`, …) at the top of an
@@ -176,6 +207,7 @@ struct Elab<'a> {
     point: Option<&'a [f64]>,
     reinterp: bool,
     construct_calls: Vec<ConstructCall>,
+    dropped: Vec<Dropped>,
 }
 
 const MAX_TEMPLATE_DEPTH: usize = 32;
@@ -242,6 +274,7 @@ pub fn elaborate_full<'a>(
         point,
         reinterp: reinterp.is_some(),
         construct_calls: Vec::new(),
+        dropped: Vec::new(),
     };
     if let Some(r) = reinterp {
         for (name, m) in &r.prebound {
@@ -318,20 +351,55 @@ pub fn elaborate_full<'a>(
         synths,
     };
     let mut diags = e.diags;
-    if !has_error {
+    let dropped = e.dropped;
+    let mut empty = false;
+    if !has_error && dropped.is_empty() {
         diags.extend(check::warnings(&problem, spec, sources));
+        if problem.constraints.is_empty() && problem.objective.is_none() {
+            diags.push(nothing_to_solve(spec, sources));
+            empty = true;
+        }
     }
     if e.reinterp {
         diags.clear();
     }
+    let ok = !has_error && dropped.is_empty() && !empty;
     Elaborated {
-        problem: (!has_error || e.reinterp).then_some(problem),
+        problem: (ok || e.reinterp).then_some(problem),
         diagnostics: diags,
+        dropped,
         construct_calls: e.construct_calls,
     }
 }
 
+/// The error for a spec without any constraint or objective (an empty file, only
+/// comments, only params): solving it would "verify" nothing, so it is an input error.
+fn nothing_to_solve(spec: &Spec, sources: &SourceSet) -> Diagnostic {
+    // The main file is the first of the source set; point at its first statement.
+    let first = spec.stmts.iter().map(|s| s.span).find(|s| s.file == 0);
+    let empty = sources
+        .files
+        .first()
+        .is_none_or(|f| f.text.trim().is_empty());
+    let (span, label) = match first {
+        Some(s) => (s, "no `lmi` constraint or objective follows"),
+        None if empty => (Span::new(0, 0, 0), "this file is empty"),
+        None => (Span::new(0, 0, 0), "this file has only comments"),
+    };
+    Diagnostic::error(
+        codes::NOTHING_TO_SOLVE,
+        "expected at least one constraint or an objective, found none",
+    )
+    .at(span, label)
+    .with_help("add a constraint such as `lmi pos: P >= eye(2);` or an objective such as `minimize tr(P);`")
+}
+
 impl<'a> Elab<'a> {
+    /// Record that `what` was left out because a value it needs is `Value::Error`.
+    fn dropped(&mut self, what: String, span: Span) {
+        self.dropped.push(Dropped { what, span });
+    }
+
     fn push(&mut self, mut d: Diagnostic) {
         if let Some((name, span)) = self.calls.first() {
             d = d.with_label(*span, format!("in this use of the template `{name}`"));
@@ -362,6 +430,7 @@ impl<'a> Elab<'a> {
                             self.env.insert(n.name.clone(), Binding::Value(v));
                         }
                         None => {
+                            self.dropped(format!("variable `{}`", n.name), n.span);
                             self.env
                                 .insert(n.name.clone(), Binding::Value(Value::Error));
                         }
@@ -386,7 +455,10 @@ impl<'a> Elab<'a> {
             StmtKind::Objective { maximize, expr } => {
                 let v = self.eval(expr);
                 let lin = match &v {
-                    Value::Error => return,
+                    Value::Error => {
+                        self.dropped("the objective".into(), s.span);
+                        return;
+                    }
                     Value::Eye(_) => None,
                     v => v.scalar_lin(),
                 };
@@ -499,6 +571,7 @@ impl<'a> Elab<'a> {
         let m = match self.want_const(&v, vspan, "a `param` value") {
             Some(m) => m,
             None => {
+                self.dropped(format!("param `{}`", name.name), name.span);
                 self.env
                     .insert(name.name.clone(), Binding::Value(Value::Error));
                 return;
@@ -664,6 +737,9 @@ impl<'a> Elab<'a> {
         for (on, ov) in opts {
             if on.name == "margin" {
                 let v = self.eval(ov);
+                if matches!(v, Value::Error) {
+                    self.dropped(format!("the margin of constraint `{}`", name.name), ov.span);
+                }
                 if let Some(m) = self.want_const(&v, ov.span, "a margin") {
                     if !m.is_scalar() || m.data[0] < 0.0 || !m.data[0].is_finite() {
                         self.push(
@@ -694,8 +770,12 @@ impl<'a> Elab<'a> {
         let r = self.eval(rhs);
         // Matched by reference for the guards, then moved into `add` (an LMI's matrix
         // holds every stored coefficient: cloning it doubled the front end's memory).
+        let what = format!("constraint `{}`", name.name);
         let m = match (&l, &r) {
-            (Value::Error, _) | (_, Value::Error) => return,
+            (Value::Error, _) | (_, Value::Error) => {
+                self.dropped(what, s.span);
+                return;
+            }
             (Value::Eye(_), Value::Eye(_)) => {
                 self.push(
                     Diagnostic::error(
@@ -718,11 +798,15 @@ impl<'a> Elab<'a> {
                 Value::Const(Mat::scalar(0.0))
             }
             _ => match self.add(l, r, -1.0, lhs.span, rhs.span, rel_span, true) {
-                Value::Error => return,
+                Value::Error => {
+                    self.dropped(what, s.span);
+                    return;
+                }
                 v => v,
             },
         };
         let Some(matrix) = m.into_aff() else {
+            self.dropped(what, s.span);
             return;
         };
         let (relation, strict) = match rel {
@@ -845,6 +929,7 @@ impl<'a> Elab<'a> {
             match self.want_const(&v, a.span, "a plant matrix") {
                 Some(m) => mats.push(m),
                 None => {
+                    self.dropped(format!("synth `{}`", name.name), s.span);
                     self.failed_synths.push(name.name.clone());
                     return;
                 }

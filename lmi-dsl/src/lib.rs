@@ -97,7 +97,7 @@ pub fn compile_at(
     diags.extend(synth_diags);
     let syntax_ok = !diags.iter().any(Diagnostic::is_error);
     let generated: Vec<bool> = origins.iter().map(|o| *o != synth::Origin::User).collect();
-    let resolve_diags = resolve::resolve(&desugared, &generated);
+    let resolve_diags = resolve::resolve(&desugared, &generated, &overrides);
     let mut problem = None;
     if syntax_ok {
         let e = elaborate::elaborate_at(
@@ -124,6 +124,11 @@ pub fn compile_at(
                 continue;
             }
             diags.push(d);
+        }
+        // A part left out of the problem for an error value must be explained by an
+        // error; otherwise it is an internal error, never a smaller problem solved.
+        if !diags.iter().any(Diagnostic::is_error) {
+            diags.extend(e.dropped.iter().map(elaborate::Dropped::internal_error));
         }
         if !resolve_failed {
             problem = e.problem;

@@ -5,12 +5,19 @@
 //! functions and wrong arities, variables where a constant is required (`param`
 //! values, sizes, indices, margins), unknown options and bad option values, and unused
 //! names (warnings). Shape and value errors are the elaborator's.
+//!
+//! Param overrides (`--set NAME=EXPR`) are resolved here too, as if written in place of
+//! the param's value: an override may use constants and the params declared before the
+//! param it sets, nothing else. The elaborator evaluates an unknown name to
+//! `Value::Error` without a diagnostic of its own, so every expression it evaluates
+//! must pass through this stage.
 
 use std::collections::HashMap;
 
 use crate::ast::*;
 use crate::builtins::{self, OptionKind};
 use crate::diagnostics::{Diagnostic, codes, did_you_mean};
+use crate::elaborate::{OverrideValue, Overrides};
 use crate::span::Span;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,23 +52,30 @@ struct Symbol {
 
 struct Resolver<'a> {
     symbols: HashMap<String, Symbol>,
-    /// Every top-level name with the statement index that defines it.
-    all_defs: &'a HashMap<String, (usize, Span)>,
+    /// Every top-level name with the statement index that defines it, its span, and
+    /// whether it is a decision variable.
+    all_defs: &'a HashMap<String, (usize, Span, bool)>,
     diags: Vec<Diagnostic>,
     /// Names whose definitions did not parse.
     broken: &'a [String],
     /// Template parameter scope while resolving a `def` body.
     locals: Vec<String>,
     current: usize,
+    /// While resolving the `--set` value of a param: that param's name.
+    in_override: Option<String>,
 }
 
-/// Names that a `synth` declaration introduces are marked by this span flag: their
-/// statements carry the span of the `synth` statement itself (see `synth.rs`).
-pub fn resolve(spec: &Spec, generated: &[bool]) -> Vec<Diagnostic> {
-    let mut all_defs: HashMap<String, (usize, Span)> = HashMap::new();
+/// Resolve the names of `spec` and of the `--set` values in `overrides` (each in the
+/// scope of the param it sets). `generated[i]` marks the statements a `synth`
+/// declaration introduced (never reported unused).
+pub fn resolve(spec: &Spec, generated: &[bool], overrides: &Overrides) -> Vec<Diagnostic> {
+    let mut all_defs: HashMap<String, (usize, Span, bool)> = HashMap::new();
     for (i, s) in spec.stmts.iter().enumerate() {
+        let is_var = matches!(s.kind, StmtKind::Var { .. });
         for name in defined_names(s) {
-            all_defs.entry(name.name.clone()).or_insert((i, name.span));
+            all_defs
+                .entry(name.name.clone())
+                .or_insert((i, name.span, is_var));
         }
     }
     let mut r = Resolver {
@@ -71,10 +85,11 @@ pub fn resolve(spec: &Spec, generated: &[bool]) -> Vec<Diagnostic> {
         diags: Vec::new(),
         locals: Vec::new(),
         current: 0,
+        in_override: None,
     };
     for (i, s) in spec.stmts.iter().enumerate() {
         r.current = i;
-        r.stmt(s, generated.get(i).copied().unwrap_or(false));
+        r.stmt(s, generated.get(i).copied().unwrap_or(false), overrides);
     }
     let mut unused: Vec<(&String, &Symbol)> = r
         .symbols
@@ -130,7 +145,7 @@ impl Resolver<'_> {
         );
     }
 
-    fn stmt(&mut self, s: &Stmt, generated: bool) {
+    fn stmt(&mut self, s: &Stmt, generated: bool, overrides: &Overrides) {
         match &s.kind {
             StmtKind::Param { name, ty, value } => {
                 if let Some(ty) = ty {
@@ -145,6 +160,14 @@ impl Resolver<'_> {
                 }
                 if let Some(v) = value {
                     self.constant(v, "a `param` value");
+                }
+                if let Some(o) = overrides.get(&name.name)
+                    && let OverrideValue::Expr(e) = &o.value
+                {
+                    // Before `define`: the value is evaluated where the param is declared.
+                    self.in_override = Some(name.name.clone());
+                    self.constant(e, "a `--set` value");
+                    self.in_override = None;
                 }
                 self.define(name, Kind::Param, false, 0, generated);
             }
@@ -281,7 +304,27 @@ impl Resolver<'_> {
         }
         if let Some(s) = self.symbols.get_mut(name) {
             s.used = true;
-            if s.kind == Kind::Def {
+            let (kind, has_var, def_span) = (s.kind, s.has_var, s.span);
+            if has_var
+                && kind != Kind::Def
+                && let Some(p) = self.in_override.clone()
+            {
+                let found = match kind {
+                    Kind::Var => format!("the variable `{name}`"),
+                    _ => format!("`{name}`, which depends on a decision variable"),
+                };
+                self.diags.push(
+                    Diagnostic::error(
+                        codes::VARIABLE_IN_CONSTANT,
+                        format!("expected a constant expression, found {found}"),
+                    )
+                    .at(span, "not a constant")
+                    .with_label(def_span, "declared here")
+                    .with_note(override_note(&p)),
+                );
+                return None;
+            }
+            if kind == Kind::Def {
                 self.diags.push(
                     Diagnostic::error(
                         codes::ARITY,
@@ -292,7 +335,7 @@ impl Resolver<'_> {
                 );
                 return None;
             }
-            return Some(s.has_var);
+            return Some(has_var);
         }
         if builtins::CONSTANTS.iter().any(|(c, _)| *c == name) {
             return Some(false);
@@ -300,9 +343,34 @@ impl Resolver<'_> {
         if self.broken.iter().any(|b| b == name) {
             return None;
         }
-        if let Some(&(idx, def_span)) = self.all_defs.get(name)
+        if let Some(&(idx, def_span, is_var)) = self.all_defs.get(name)
             && idx >= self.current
         {
+            if let Some(p) = self.in_override.clone() {
+                let d = if is_var {
+                    Diagnostic::error(
+                        codes::VARIABLE_IN_CONSTANT,
+                        format!("expected a constant expression, found the variable `{name}`"),
+                    )
+                    .at(span, "not a constant")
+                    .with_label(def_span, "declared here")
+                } else if name == p {
+                    Diagnostic::error(
+                        codes::USE_BEFORE_DEFINITION,
+                        format!("the value of `--set {p}` uses `{p}` itself"),
+                    )
+                    .at(span, "used here")
+                } else {
+                    Diagnostic::error(
+                        codes::USE_BEFORE_DEFINITION,
+                        format!("`{name}` is declared after `{p}`, so `--set {p}` cannot use it"),
+                    )
+                    .at(span, "used here")
+                    .with_label(def_span, format!("declared here, after `{p}`"))
+                };
+                self.diags.push(d.with_note(override_note(&p)));
+                return None;
+            }
             self.diags.push(
                 Diagnostic::error(
                     codes::USE_BEFORE_DEFINITION,
@@ -313,19 +381,37 @@ impl Resolver<'_> {
             );
             return None;
         }
+        // In an override only constants make sense, so variables are no suggestion.
+        let in_override = self.in_override.is_some();
         let candidates: Vec<&str> = self
             .symbols
-            .keys()
-            .map(String::as_str)
+            .iter()
+            .filter(|(_, s)| !(in_override && s.has_var))
+            .map(|(n, _)| n.as_str())
             .chain(self.locals.iter().map(String::as_str))
             .chain(builtins::CONSTANTS.iter().map(|(c, _)| *c))
             .collect();
-        let mut d = Diagnostic::error(codes::UNKNOWN_NAME, format!("unknown name `{name}`"))
-            .at(span, "not defined");
-        if let Some(s) = did_you_mean(name, candidates) {
+        let message = if in_override {
+            format!("expected a constant expression, found unknown name `{name}`")
+        } else {
+            format!("unknown name `{name}`")
+        };
+        let mut d = Diagnostic::error(codes::UNKNOWN_NAME, message).at(span, "not defined");
+        if let Some(number) = exponent_without_mantissa(name) {
+            d = d.with_help(format!(
+                "a number needs a digit before its exponent: did you mean `{number}`?"
+            ));
+        } else if is_non_finite_word(name) {
+            d = d.with_note(format!(
+                "`{name}` is not a number in this language: every value must be finite"
+            ));
+        } else if let Some(s) = did_you_mean(name, candidates) {
             d = d.with_help(format!("did you mean `{s}`?"));
         } else if builtins::function(name).is_some() {
             d = d.with_help(format!("`{name}` is a function: call it as `{name}(...)`"));
+        }
+        if let Some(p) = &self.in_override {
+            d = d.with_note(override_note(p));
         }
         self.diags.push(d);
         None
@@ -439,7 +525,7 @@ impl Resolver<'_> {
             }
             return;
         }
-        if let Some(&(idx, def_span)) = self.all_defs.get(&f.name)
+        if let Some(&(idx, def_span, _)) = self.all_defs.get(&f.name)
             && idx >= self.current
         {
             self.diags.push(
@@ -482,6 +568,29 @@ impl Resolver<'_> {
         }
         self.diags.push(d);
     }
+}
+
+/// What a `--set` value may use, for the notes of its diagnostics.
+fn override_note(param: &str) -> String {
+    format!(
+        "`--set {param}=EXPR` takes a constant expression: numbers, matrices, constants \
+         and the params declared before `{param}`"
+    )
+}
+
+/// `e3`, `E-5`: a number written without the digit before its exponent (`-e3` for
+/// `-1e3`); the number meant.
+fn exponent_without_mantissa(name: &str) -> Option<String> {
+    let rest = name.strip_prefix(['e', 'E'])?;
+    (!rest.is_empty() && rest.chars().all(|c| c.is_ascii_digit())).then(|| format!("1e{rest}"))
+}
+
+/// Words other tools read as non-finite numbers.
+fn is_non_finite_word(name: &str) -> bool {
+    matches!(
+        name.to_ascii_lowercase().as_str(),
+        "inf" | "infinity" | "nan"
+    )
 }
 
 fn plural(n: usize) -> &'static str {
