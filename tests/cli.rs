@@ -196,3 +196,71 @@ fn compile_emits_every_stage() {
     let text = std::fs::read_to_string(&f).unwrap();
     lmi_solver::export::parse_sdpa(&text).expect("valid SDPA");
 }
+
+/// Issue 13: a bad `--set` value is a located error (exit 1) in `check` and `solve`, with
+/// the rendered diagnostic pinned; it used to drop every constraint using the param and
+/// "verify" the smaller problem.
+#[test]
+fn bad_overrides_are_located_errors() {
+    let spec = "tests/data/damped_plant.lmi";
+    for (snapshot, set) in [
+        ("set_exponent_typo", "a=-e3"),
+        ("set_not_finite", "a=inf"),
+        ("set_variable", "a=P"),
+    ] {
+        let (code, out, err) = lmi(&["check", spec, "--set", set]);
+        assert_eq!(code, 1, "check --set {set}: {err}");
+        assert!(out.is_empty(), "{out}");
+        insta::assert_snapshot!(snapshot, err);
+        let (code, out, err) = lmi(&["solve", spec, "--set", set]);
+        assert_eq!(code, 1, "solve --set {set}: {err}");
+        assert!(!out.contains("verified"), "{out}");
+    }
+    let (code, _, err) = lmi(&["check", "specs/tour.lmi", "--set", "alpha=[1;1;x]"]);
+    assert_eq!(code, 1, "{err}");
+    insta::assert_snapshot!("set_unknown_in_matrix", err);
+}
+
+/// The same spec with good values: `a = -1e3` destabilises the plant (an eigenvalue near
+/// +1000), so no Lyapunov matrix exists and infeasibility is certified (exit 3); `a = 3`
+/// gives A = [0, 1; -2, -3] with eigenvalues -1 and -2, Hurwitz, so P exists (exit 0).
+#[test]
+fn good_overrides_solve_the_whole_problem() {
+    let spec = "tests/data/damped_plant.lmi";
+    let (code, _, err) = lmi(&["check", spec, "--set", "a=-1e3"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("2 constraints"), "{err}");
+    let (code, out, err) = lmi(&["solve", spec, "--set", "a=-1e3", "--no-explain"]);
+    assert_eq!(code, 3, "{out}{err}");
+    assert!(out.contains("infeasible"), "{out}");
+    let (code, out, err) = lmi(&["solve", spec, "--set", "a=3"]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(out.contains("verified: yes"), "{out}");
+    assert!(out.contains("lyap") && out.contains("pos"), "{out}");
+}
+
+/// An empty, comment-only or params-only spec has nothing to solve: exit 1 with a
+/// located error and a hint, never "solved, verified".
+#[test]
+fn a_spec_with_nothing_to_solve_is_an_error() {
+    for (snapshot, text) in [
+        ("nothing_empty", ""),
+        ("nothing_comments", "// just a comment\n/* and a block */\n"),
+        (
+            "nothing_params",
+            "param a = 3;\nparam A = [0, 1; -2, -a];\n",
+        ),
+    ] {
+        let spec = tmp(&format!("{snapshot}.lmi"));
+        std::fs::write(&spec, text).unwrap();
+        let path = spec.to_str().unwrap();
+        let (code, _, err) = lmi(&["check", path]);
+        assert_eq!(code, 1, "{snapshot}: {err}");
+        // The temporary directory differs between runs: pin the file's name only.
+        let err = err.replace(path, &format!("{snapshot}.lmi"));
+        insta::assert_snapshot!(snapshot, err);
+        let (code, out, err) = lmi(&["solve", path]);
+        assert_eq!(code, 1, "{snapshot}: {out}{err}");
+        assert!(!out.contains("verified"), "{out}");
+    }
+}
