@@ -5,6 +5,8 @@
 //! A JSON data file is an object mapping names to a number (scalar), an array of numbers
 //! (a column vector) or an array of rows (a matrix); `FILE.json#/member/...` selects a
 //! member with a JSON pointer (e.g. `#/data` for the shared benchmark instances).
+//! A `--set` expression is only parsed here: `resolve` checks its names in the scope of
+//! the param it sets, exactly as if it were the param's value in the spec.
 
 use crate::affine::Mat;
 use crate::diagnostics::{Diagnostic, codes};
