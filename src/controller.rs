@@ -6,13 +6,61 @@
 //! - every construct call re-read with the Lyapunov matrix set to the identity
 //!   ([`Frame::System`]): its arguments are then the closed-loop system itself, so a
 //!   region is checked on the eigenvalues, an H∞ bound by a Hamiltonian norm
-//!   computation, an H2 bound by a Lyapunov equation;
+//!   computation, an H2 bound by a Lyapunov equation (a construct without such a
+//!   test, e.g. `kyp`, gets an explicit `unchecked` line);
 //! - every constraint re-read with the recovered Lyapunov matrix ([`Frame::Lyapunov`]):
 //!   the original, bilinear inequality in the recovered controller (e.g. the paper's
 //!   (23) and (28)-(33)), checked by eigenvalues (LMIs) or residuals (equalities).
 //!
+//! Every constraint of the problem ends up with at least one line: a check, "no
+//! original-coordinate form" or "unchecked: <reason>"; none is dropped silently.
+//!
+//! # Which constraints have an original-coordinate form
+//! For `outfb` the solved LMI and its reading with the recovered Lyapunov matrix are
+//! related by the congruence of Eq. (35): X̃ = Π₁ᵀP̃Π₁, 𝒜 = Π₁ᵀP̃ÃΠ₁, ℬ = Π₁ᵀP̃B̃,
+//! 𝒞 = C̃Π₁, 𝒟 = D̃. A constraint `F(K.X, K.A, K.B, K.C, K.D, …) ⋈ 0` is equivalent to
+//! its original-coordinate reading exactly when F(TᵀP̃T, TᵀP̃ÃT, TᵀP̃B̃, C̃T, D̃) =
+//! Sᵀ F(P̃, P̃Ã, P̃B̃, C̃, D̃) S for every invertible T, with S = blkdiag(T or I, …) a fixed
+//! pattern of T-blocks and identity rows: then M_LMI = Sᵀ M_orig S at T = Π₁, and a
+//! congruence preserves `≺ 0`, `⪰ 0` and `= 0` (Sylvester's law of inertia). That is
+//! the case when, block by block, the transformed quantities enter linearly with
+//! scalar factors (`-r*K.X`, `K.A - c*K.X`, `K.B - Lambda*K.C'`), constants sit only
+//! in rows/columns that T does not touch (`-g*I` in the w/z rows of `hinf`), and the
+//! right-hand side is 0. It is not the case for a constant against a T-block
+//! (`K.X < 8*I`: Π₁ᵀP̃Π₁ − 8I is not congruent to P̃ − 8I), for a constant matrix
+//! multiplying a transformed quantity (`E'*K.X*E`), or for a part of a T-block
+//! (`K.X[1:2, 1:2]` is Q, not P̃₁₁). Such a constraint is reported as "no
+//! original-coordinate form; checked in the LMI variables only" (its value in the LMI
+//! variables is shown; the LMI verification above is what covers it).
+//! The test is numerical and structural, independent of the solution: the spec is
+//! re-read ([`Frame::Congruence`]) with generic (pseudo-random) controller matrices
+//! and P̃, with T = I, T = 2I (which rows scale by 2 gives the pattern S) and a generic
+//! T, and the identity is checked to 1e-8 of the size of its terms. `statefb` and
+//! `pgain` involve no congruence (their Lyapunov reading is the solved LMI with
+//! W = K Y, w = p κ substituted), so every constraint of theirs passes the test.
+//!
+//! # Tolerance
+//! The recovered matrices carry an error relative to their size of about u·κ, κ the
+//! amplification of the inversion (cond(I − PQ) for outfb, cond(Y) for statefb, 1 for
+//! pgain), or the measured backward error of the recovery when that is larger (the
+//! Eq. (37) residual, the asymmetry of R; ‖KY − W‖/‖W‖). Copies of solver variables
+//! (Dc = D̂, Y, p) carry none. Its effect on a constraint is measured:
+//! the spec is re-read with every recovered matrix perturbed by a pseudo-random
+//! relative amount of that size, and the change of the matrix, times its dimension,
+//! plus the rounding of the evaluation (n·u·max|M|), is the tolerance. An LMI
+//! (value = smallest eigenvalue of ±M / max|M|) holds when value > tol, fails when
+//! value < −tol, is marginal (holds within the recovery accuracy of the boundary) in
+//! between when tol <= [`CAP`] and "cannot be confirmed" when tol > [`CAP`]. An
+//! equality is judged per entry against the size of its terms at the point in the LMI
+//! variables, |c₀| + Σ|cₖxₖ| (after carrying it back by Sᵀ·S), never against a raw
+//! coefficient; its tolerance is the recovery error plus the residual the solved
+//! equality itself has at the point. "Cannot be confirmed" makes
+//! `controller verified: no`.
+//!
 //! Input: the spec text and params (it is re-elaborated), the IR and the solution.
 //! Output: [`ControllerReport`] (text and JSON in `report_*`).
+
+use std::collections::HashMap;
 
 use lmi_dsl::affine::Mat;
 use lmi_dsl::ir::{self, LmiProblem, Relation, SynthKind, VarKind};
@@ -22,11 +70,16 @@ use lmi_solver::synthesis::{self, OutfbVariables, Plant};
 use lmi_solver::systems::{self, Matrix, Region};
 use serde_json::{Value, json};
 
-/// Relative tolerance for the original-coordinate checks of non-strict constraints and
-/// equalities: the recovered controller goes through an inversion (Eq. (37)) whose
-/// error grows with cond(I − PQ), so the tolerance is scaled by that (documented in
-/// the report).
-const BASE_TOL: f64 = 1e-7;
+/// The largest relative tolerance a check in original coordinates may use: a check
+/// that would need more "cannot be confirmed".
+pub const CAP: f64 = 1e-6;
+
+/// Unit roundoff of f64.
+const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
+
+/// The relative size of the probing perturbation of the recovered matrices (2⁻²⁰:
+/// small enough for the change to be linear, large enough to stand above rounding).
+const PROBE: f64 = 1.0 / 1_048_576.0;
 
 /// One recovered controller.
 #[derive(Clone, Debug)]
@@ -70,6 +123,47 @@ pub struct SynthResult {
     pub recovered: Result<Recovered, String>,
     /// Closed-loop eigenvalues (re, im).
     pub eigenvalues: Vec<(f64, f64)>,
+    /// The estimated relative error of the recovered matrices, about u·κ (see the
+    /// module docs); NaN when the recovery failed.
+    pub recovery_error: f64,
+}
+
+/// The outcome of one check in original coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Holds with a margin larger than its tolerance.
+    Holds,
+    /// Within the recovery accuracy (at most [`CAP`]) of the boundary: holds up to that
+    /// accuracy.
+    Marginal,
+    /// Violated by more than its tolerance.
+    Fails,
+    /// Within its tolerance of the boundary, and the tolerance exceeds [`CAP`]: the
+    /// recovery is too inaccurate to tell.
+    CannotConfirm,
+    /// The constraint has no original-coordinate form (see the module docs): only its
+    /// value in the LMI variables is shown.
+    LmiOnly,
+    /// Not checked here; `method` says why.
+    Unchecked,
+}
+
+impl Verdict {
+    /// True for the verdicts that let `controller verified` be yes.
+    pub fn acceptable(self) -> bool {
+        !matches!(self, Verdict::Fails | Verdict::CannotConfirm)
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Marginal => "marginal",
+            Verdict::Fails => "FAILS",
+            Verdict::CannotConfirm => "cannot be confirmed",
+            Verdict::LmiOnly => "LMI only",
+            Verdict::Unchecked => "unchecked",
+        }
+    }
 }
 
 /// One check in original coordinates.
@@ -80,12 +174,60 @@ pub struct Check {
     /// What was checked, e.g. `poles in disk |s - 0| < 10`, `H-infinity norm`.
     pub what: String,
     /// The computed value and the bound it is compared with (`value` must be below
-    /// `bound` for norms; for margins `value` must be positive and `bound` is 0).
+    /// `bound` for norms; for margins `value` must be above `bound`; for the
+    /// original-coordinate LMIs the bound is the tolerance, see the module docs).
     pub value: f64,
     pub bound: f64,
+    /// `verdict` is [`Verdict::Holds`] or [`Verdict::Marginal`].
     pub holds: bool,
+    pub verdict: Verdict,
     /// How it was computed.
     pub method: String,
+}
+
+impl Check {
+    fn new(
+        constraint: &str,
+        what: impl Into<String>,
+        value: f64,
+        bound: f64,
+        verdict: Verdict,
+        method: impl Into<String>,
+    ) -> Check {
+        Check {
+            constraint: constraint.to_string(),
+            what: what.into(),
+            value,
+            bound,
+            holds: matches!(verdict, Verdict::Holds | Verdict::Marginal),
+            verdict,
+            method: method.into(),
+        }
+    }
+
+    /// A comparison that holds when `ok`.
+    fn pass(
+        constraint: &str,
+        what: impl Into<String>,
+        value: f64,
+        bound: f64,
+        ok: bool,
+        method: impl Into<String>,
+    ) -> Check {
+        let v = if ok { Verdict::Holds } else { Verdict::Fails };
+        Check::new(constraint, what, value, bound, v, method)
+    }
+
+    fn unchecked(constraint: &str, what: impl Into<String>, why: impl Into<String>) -> Check {
+        Check::new(
+            constraint,
+            what,
+            f64::NAN,
+            f64::NAN,
+            Verdict::Unchecked,
+            why,
+        )
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -93,15 +235,68 @@ pub struct ControllerReport {
     pub synths: Vec<SynthResult>,
     pub checks: Vec<Check>,
     /// Constraints that could not be expressed in original coordinates (they use a
-    /// transformed variable directly) — listed, not silently skipped.
+    /// transformed variable directly); each also has an `unchecked` line in `checks`.
     pub not_expressible: Vec<String>,
 }
 
 impl ControllerReport {
-    /// Every recovery succeeded and every check holds.
+    /// Every recovery succeeded and no check fails or is unconfirmable.
     pub fn verified(&self) -> bool {
-        self.synths.iter().all(|s| s.recovered.is_ok()) && self.checks.iter().all(|c| c.holds)
+        self.synths.iter().all(|s| s.recovered.is_ok())
+            && self.checks.iter().all(|c| c.verdict.acceptable())
     }
+}
+
+/// The verdict on an LMI check: `value` (normalised smallest eigenvalue, which must be
+/// positive) against its tolerance `tol`.
+pub fn lmi_verdict(value: f64, tol: f64) -> Verdict {
+    if value.is_nan() || tol.is_nan() {
+        return Verdict::CannotConfirm;
+    }
+    if value > tol {
+        Verdict::Holds
+    } else if value < -tol {
+        Verdict::Fails
+    } else if tol > CAP {
+        Verdict::CannotConfirm
+    } else {
+        Verdict::Marginal
+    }
+}
+
+/// The verdict on an equality: its largest relative residual in original coordinates
+/// against `solved` (the residual of the solved equality at the point, which the LMI
+/// verification judges) plus `recovery` (the effect of the recovery error), both
+/// relative to the terms. Only `recovery` is capped.
+pub fn equality_verdict(residual: f64, solved: f64, recovery: f64) -> Verdict {
+    if residual.is_nan() || solved.is_nan() || recovery.is_nan() {
+        Verdict::CannotConfirm
+    } else if residual > solved + recovery {
+        Verdict::Fails
+    } else if recovery > CAP {
+        Verdict::CannotConfirm
+    } else {
+        Verdict::Holds
+    }
+}
+
+/// The largest relative residual of an equality, max over entries of |r_ij| / t_ij with
+/// t_ij = |c₀| + Σ|cₖxₖ| the size of the entry's terms at the point (an entry whose
+/// terms are all zero counts only if its residual is nonzero, then as infinite).
+pub fn relative_residual(residual: &[f64], terms: &[f64]) -> f64 {
+    residual
+        .iter()
+        .zip(terms)
+        .map(|(&r, &t)| {
+            if r == 0.0 {
+                0.0
+            } else if t > 0.0 {
+                r.abs() / t
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
 }
 
 fn to_matrix(m: &ir::DenseMatrix) -> Matrix {
@@ -125,6 +320,14 @@ fn to_mat(m: &Matrix) -> Mat {
         rows: m.rows,
         cols: m.cols,
         data: m.data.clone(),
+    }
+}
+
+fn abs(m: &Matrix) -> Matrix {
+    Matrix {
+        rows: m.rows,
+        cols: m.cols,
+        data: m.data.iter().map(|v| v.abs()).collect(),
     }
 }
 
@@ -153,11 +356,19 @@ fn var_value(p: &LmiProblem, decl: usize, x: &[f64]) -> Matrix {
     }
 }
 
-fn recover(
-    p: &LmiProblem,
-    s: &ir::SynthDecl,
-    x: &[f64],
-) -> Result<(Recovered, Vec<(String, Mat)>), String> {
+/// What the checks need of one recovered synth besides the report entry.
+struct Aux {
+    /// The recovered matrices by role (see [`SynthValues`]).
+    values: Vec<(String, Mat)>,
+    /// Roles that are copies of solver variables (no recovery error): `Dc`, `Y`, `p`.
+    exact: &'static [&'static str],
+    /// The estimated relative error of the recovered matrices (module docs).
+    error: f64,
+    /// Π₁ = [Q, I; Nᵀ, 0] (outfb only).
+    pi1: Option<Matrix>,
+}
+
+fn recover(p: &LmiProblem, s: &ir::SynthDecl, x: &[f64]) -> Result<(Recovered, Aux), String> {
     let v = |k: usize| -> Result<Matrix, String> {
         s.vars
             .get(k)
@@ -172,6 +383,7 @@ fn recover(
             )
         })
     };
+    let e = |r: Result<Matrix, systems::NumError>| r.map_err(|e| e.to_string());
     match s.kind {
         SynthKind::OutputFeedback => {
             let pl = Plant {
@@ -188,7 +400,7 @@ fn recover(
                 dh: v(5)?,
             };
             let of = synthesis::recover_output_feedback(&pl, &vars).map_err(|e| e.to_string())?;
-            let cl = synthesis::closed_loop_a(&pl, &of.controller).map_err(|e| e.to_string())?;
+            let cl = e(synthesis::closed_loop_a(&pl, &of.controller))?;
             let k = &of.controller;
             let values = vec![
                 ("Ac".into(), to_mat(&k.ac)),
@@ -197,6 +409,17 @@ fn recover(
                 ("Dc".into(), to_mat(&k.dc)),
                 ("Pt".into(), to_mat(&of.p_tilde)),
             ];
+            let n = pl.a.rows;
+            let q = e(vars.q.symmetric_part())?;
+            let pi1 = e(Matrix::from_blocks(&[
+                &[&q, &Matrix::identity(n)],
+                &[&of.n.transpose(), &Matrix::zeros(n, n)],
+            ]))?;
+            // The forward error of the two inversions by the balanced factors, u·κ, or
+            // the measured backward error of the recovery when that is larger.
+            let error = (UNIT_ROUNDOFF * of.report.cond_i_minus_pq.max(1.0))
+                .max(of.residual)
+                .max(of.r_asymmetry);
             Ok((
                 Recovered::OutputFeedback {
                     controller: of.controller.clone(),
@@ -208,16 +431,26 @@ fn recover(
                     residual: of.residual,
                     closed_loop: cl,
                 },
-                values,
+                Aux {
+                    values,
+                    exact: &["Dc"],
+                    error,
+                    pi1: Some(pi1),
+                },
             ))
         }
         SynthKind::StateFeedback => {
             let (a, b) = (plant("A")?, plant("B")?);
             let y = v(0)?;
-            let sf = synthesis::recover_state_feedback(&y, &v(1)?).map_err(|e| e.to_string())?;
-            let cl = a
-                .add(&b.matmul(&sf.k).map_err(|e| e.to_string())?)
-                .map_err(|e| e.to_string())?;
+            let w = v(1)?;
+            let sf = synthesis::recover_state_feedback(&y, &w).map_err(|e| e.to_string())?;
+            let cl = e(a.add(&e(b.matmul(&sf.k))?))?;
+            // The backward error of K = W Y⁻¹: ‖K Y − W‖ / ‖W‖.
+            let ky = e(sf.k.matmul(&e(y.symmetric_part())?))?;
+            let wmax = w.max_abs();
+            let back = e(ky.sub(&w))?.max_abs();
+            let back = if wmax > 0.0 { back / wmax } else { back };
+            let error = (UNIT_ROUNDOFF * sf.cond_y.max(1.0)).max(back);
             let values = vec![("K".into(), to_mat(&sf.k)), ("Y".into(), to_mat(&y))];
             Ok((
                 Recovered::StateFeedback {
@@ -226,7 +459,12 @@ fn recover(
                     cond_y: sf.cond_y,
                     closed_loop: cl,
                 },
-                values,
+                Aux {
+                    values,
+                    exact: &["Y"],
+                    error,
+                    pi1: None,
+                },
             ))
         }
         SynthKind::ScalarGain => {
@@ -237,9 +475,7 @@ fn recover(
             for (kv, wv) in kappa.data.iter_mut().zip(&w.data) {
                 *kv = synthesis::recover_scalar_gain(pv, *wv).map_err(|e| e.to_string())?;
             }
-            let cl = a0
-                .add(&b0.matmul(&kappa).map_err(|e| e.to_string())?)
-                .map_err(|e| e.to_string())?;
+            let cl = e(a0.add(&e(b0.matmul(&kappa))?))?;
             let values = vec![("K".into(), to_mat(&kappa)), ("p".into(), Mat::scalar(pv))];
             Ok((
                 Recovered::ScalarGain {
@@ -247,12 +483,16 @@ fn recover(
                     p: pv,
                     closed_loop: cl,
                 },
-                values,
+                Aux {
+                    values,
+                    exact: &["p"],
+                    error: UNIT_ROUNDOFF,
+                    pi1: None,
+                },
             ))
         }
     }
 }
-
 fn arg(args: &[Option<Mat>], k: usize) -> Option<Matrix> {
     args.get(k).and_then(|a| a.as_ref()).map(from_mat)
 }
@@ -264,81 +504,68 @@ fn scalar(args: &[Option<Mat>], k: usize) -> Option<f64> {
         .map(|m| m.data[0])
 }
 
-/// The checks that a construct call stands for, on the closed-loop system.
+const NO_ARGS: &str = "unchecked: an argument has no meaning on the closed-loop system (it uses a transformed variable directly, or a non-scalar where a number is expected)";
+
+/// The closed-loop check that a construct call stands for ([`Frame::System`]); an
+/// `unchecked` line for a construct that has none. `grams` are the `h2_gram` calls an
+/// `h2_lyap` may pair with (only one may match its dimensions).
 fn construct_checks(
     call: &lmi_dsl::elaborate::ConstructCall,
-    h2_gram: Option<&lmi_dsl::elaborate::ConstructCall>,
+    grams: &[&lmi_dsl::elaborate::ConstructCall],
+    paired: &mut Vec<String>,
 ) -> Vec<Check> {
-    let name = call.constraint.clone();
-    let region = |pa: Option<Matrix>, region: Region, what: String| -> Vec<Check> {
-        let Some(pa) = pa else {
-            return vec![];
+    use lmi_dsl::affine::fmt_num;
+    let name = call.constraint.as_str();
+    let region = |pa: Option<Matrix>, region: Option<Region>, what: String| -> Check {
+        let (Some(pa), Some(region)) = (pa, region) else {
+            return Check::unchecked(name, what, NO_ARGS);
         };
         match systems::eigenvalues(&pa) {
             Ok(eigs) => {
                 let m = region.min_margin(&eigs);
-                vec![Check {
-                    constraint: name.clone(),
+                Check::pass(
+                    name,
                     what,
-                    value: m,
-                    bound: 0.0,
-                    holds: m > 0.0,
-                    method:
-                        "closed-loop eigenvalues (faer), smallest signed distance inside the region"
-                            .into(),
-                }]
+                    m,
+                    0.0,
+                    m > 0.0,
+                    "closed-loop eigenvalues (faer), smallest signed distance inside the region",
+                )
             }
-            Err(e) => vec![failed(&name, &what, &e.to_string())],
+            Err(e) => failed(name, &what, &e.to_string()),
         }
     };
-    match call.kind.as_str() {
-        "disk" => match (scalar(&call.args, 2), scalar(&call.args, 3)) {
-            (Some(c), Some(r)) => region(
-                arg(&call.args, 1),
-                Region::Disk {
-                    center: c,
-                    radius: r,
-                },
-                format!(
-                    "poles in the disk |s - {}| < {}",
-                    lmi_dsl::affine::fmt_num(c),
-                    lmi_dsl::affine::fmt_num(r)
-                ),
-            ),
-            _ => vec![],
-        },
-        "halfplane" => match scalar(&call.args, 2) {
-            Some(a) => region(
-                arg(&call.args, 1),
-                Region::HalfPlane { alpha: a },
-                format!("poles in Re(s) < -{}", lmi_dsl::affine::fmt_num(a)),
-            ),
-            None => vec![],
-        },
-        "sector" => match scalar(&call.args, 2) {
-            Some(t) => region(
-                arg(&call.args, 1),
-                Region::Sector { theta: t },
-                format!(
-                    "poles in the sector of half-angle {} rad",
-                    lmi_dsl::affine::fmt_num(t)
-                ),
-            ),
-            None => vec![],
-        },
-        "strip" => match (scalar(&call.args, 2), scalar(&call.args, 3)) {
-            (Some(a), Some(b)) => region(
-                arg(&call.args, 1),
-                Region::Strip { left: a, right: b },
-                format!(
-                    "poles in {} < Re(s) < {}",
-                    lmi_dsl::affine::fmt_num(a),
-                    lmi_dsl::affine::fmt_num(b)
-                ),
-            ),
-            _ => vec![],
-        },
+    let s2 = |k| scalar(&call.args, k);
+    let a1 = || arg(&call.args, 1);
+    let show = |v: Option<f64>| v.map_or("?".to_string(), fmt_num);
+    let check = match call.kind.as_str() {
+        "disk" => region(
+            a1(),
+            s2(2).zip(s2(3)).map(|(c, r)| Region::Disk {
+                center: c,
+                radius: r,
+            }),
+            format!("poles in the disk |s - {}| < {}", show(s2(2)), show(s2(3))),
+        ),
+        "halfplane" => region(
+            a1(),
+            s2(2).map(|a| Region::HalfPlane { alpha: a }),
+            format!("poles in Re(s) < -{}", show(s2(2))),
+        ),
+        "sector" => region(
+            a1(),
+            s2(2).map(|t| Region::Sector { theta: t }),
+            format!("poles in the sector of half-angle {} rad", show(s2(2))),
+        ),
+        "strip" => region(
+            a1(),
+            s2(2)
+                .zip(s2(3))
+                .map(|(a, b)| Region::Strip { left: a, right: b }),
+            format!("poles in {} < Re(s) < {}", show(s2(2)), show(s2(3))),
+        ),
         "hinf" | "hinf2" => {
+            let what = "closed-loop H-infinity norm";
             let (Some(a), Some(b), Some(c), Some(d), Some(g)) = (
                 arg(&call.args, 0),
                 arg(&call.args, 1),
@@ -346,7 +573,7 @@ fn construct_checks(
                 arg(&call.args, 3),
                 scalar(&call.args, 4),
             ) else {
-                return vec![];
+                return vec![Check::unchecked(name, what, NO_ARGS)];
             };
             let bound = if call.kind == "hinf2" {
                 g.max(0.0).sqrt()
@@ -360,122 +587,447 @@ fn construct_checks(
                     d
                 };
             match systems::hinf_norm(&a, &b, &c, &d) {
-                Ok(h) => vec![Check {
-                    constraint: name.clone(),
-                    what: "closed-loop H-infinity norm".into(),
-                    value: h.upper_bound,
+                Ok(h) => Check::pass(
+                    name,
+                    what,
+                    h.upper_bound,
                     bound,
-                    holds: h.upper_bound < bound,
-                    method: format!(
+                    h.upper_bound < bound,
+                    format!(
                         "{} (norm {} at {} rad/s; certified upper bound shown)",
                         h.method,
-                        lmi_dsl::affine::fmt_num(h.value),
-                        lmi_dsl::affine::fmt_num(h.peak_frequency)
+                        fmt_num(h.value),
+                        fmt_num(h.peak_frequency)
                     ),
-                }],
-                Err(e) => vec![failed(&name, "closed-loop H-infinity norm", &e.to_string())],
+                ),
+                Err(e) => failed(name, what, &e.to_string()),
             }
         }
         "h2_lyap" => {
+            let what = "closed-loop H2 norm";
             let (Some(a), Some(c)) = (arg(&call.args, 0), arg(&call.args, 1)) else {
-                return vec![];
+                return vec![Check::unchecked(name, what, NO_ARGS)];
             };
-            let Some(g) = h2_gram else { return vec![] };
+            // The gram that bounds this output: the one whose B has A's rows.
+            let fits: Vec<_> = grams
+                .iter()
+                .filter(|g| arg(&g.args, 1).is_some_and(|b| b.rows == a.rows))
+                .collect();
+            let g = match fits.as_slice() {
+                [g] => *g,
+                [] => {
+                    return vec![Check::unchecked(
+                        name,
+                        what,
+                        "unchecked: no `h2_gram` constraint of matching size to pair with",
+                    )];
+                }
+                _ => {
+                    let names: Vec<&str> = fits.iter().map(|g| g.constraint.as_str()).collect();
+                    return vec![Check::unchecked(
+                        name,
+                        what,
+                        format!(
+                            "unchecked: {} `h2_gram` constraints could pair with it ({}); which one bounds this output is ambiguous",
+                            fits.len(),
+                            names.join(", ")
+                        ),
+                    )];
+                }
+            };
+            paired.push(g.constraint.clone());
+            let both = format!("{}+{}", name, g.constraint);
             let (Some(b), Some(z)) = (arg(&g.args, 1), arg(&g.args, 2)) else {
-                return vec![];
+                return vec![Check::unchecked(&both, what, NO_ARGS)];
             };
             let trz: f64 = (0..z.rows.min(z.cols)).map(|i| z.get(i, i)).sum();
             match systems::h2_norm(&a, &b, &c) {
-                Ok(h2) => vec![Check {
-                    constraint: format!("{}+{}", name, g.constraint),
-                    what: "closed-loop H2 norm".into(),
-                    value: h2,
-                    bound: trz.max(0.0).sqrt(),
-                    holds: h2 < trz.max(0.0).sqrt(),
-                    method: "controllability Gramian from a Lyapunov equation, ||G||_2 = sqrt(tr(C W C'))".into(),
-                }],
-                Err(e) => vec![failed(&name, "closed-loop H2 norm", &e.to_string())],
+                Ok(h2) => Check::pass(
+                    &both,
+                    what,
+                    h2,
+                    trz.max(0.0).sqrt(),
+                    h2 < trz.max(0.0).sqrt(),
+                    "controllability Gramian from a Lyapunov equation, ||G||_2 = sqrt(tr(C W C'))",
+                ),
+                Err(e) => failed(&both, what, &e.to_string()),
             }
         }
-        _ => vec![],
-    }
+        // Paired with an `h2_lyap` (or reported unpaired) by the caller.
+        "h2_gram" => return vec![],
+        "kyp" => Check::unchecked(
+            name,
+            "closed-loop positive realness",
+            "unchecked: no frequency-domain test of positive realness is implemented; the KYP inequality itself is checked with the recovered Lyapunov matrix",
+        ),
+        other => Check::unchecked(
+            name,
+            format!("construct `{other}`"),
+            "unchecked: no closed-loop test is implemented for this construct",
+        ),
+    };
+    vec![check]
 }
 
 fn failed(name: &str, what: &str, why: &str) -> Check {
-    Check {
-        constraint: name.to_string(),
-        what: what.to_string(),
-        value: f64::NAN,
-        bound: f64::NAN,
-        holds: false,
-        method: format!("could not be computed: {why}"),
+    Check::new(
+        name,
+        what,
+        f64::NAN,
+        f64::NAN,
+        Verdict::Fails,
+        format!("could not be computed: {why}"),
+    )
+}
+
+/// A deterministic pseudo-random sequence in [-1, 1) (64-bit LCG, Knuth's constants),
+/// for the generic points of the congruence test and the error probes.
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
     }
+
+    fn matrix(&mut self, rows: usize, cols: usize) -> Matrix {
+        Matrix {
+            rows,
+            cols,
+            data: (0..rows * cols).map(|_| self.next()).collect(),
+        }
+    }
+}
+
+/// A generic stand-in for a recovered matrix: same shape, O(1) pseudo-random entries,
+/// symmetric for the Lyapunov matrices, positive for a scalar `p`.
+fn generic_like(role: &str, m: &Mat, rng: &mut Lcg) -> Mat {
+    let mut r = rng.matrix(m.rows, m.cols);
+    if matches!(role, "Pt" | "Y") && m.rows == m.cols {
+        r = r.add(&r.transpose()).unwrap_or(r);
+    }
+    if role == "p" {
+        r.data.iter_mut().for_each(|v| *v = 1.5 + 0.5 * *v);
+    }
+    to_mat(&r)
+}
+
+/// One block of the congruence pattern S: an identity row or the T of synth `k`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Blk {
+    Id,
+    T(usize, usize),
+}
+
+fn build_s(pattern: &[Blk], ts: &[Option<Matrix>]) -> Option<Matrix> {
+    let n: usize = pattern
+        .iter()
+        .map(|b| match b {
+            Blk::Id => 1,
+            Blk::T(_, s) => *s,
+        })
+        .sum();
+    let mut s = Matrix::zeros(n, n);
+    let mut at = 0;
+    for b in pattern {
+        match *b {
+            Blk::Id => {
+                s.set(at, at, 1.0);
+                at += 1;
+            }
+            Blk::T(k, size) => {
+                let t = ts.get(k)?.as_ref()?;
+                if t.rows != size || t.cols != size {
+                    return None;
+                }
+                for i in 0..size {
+                    for j in 0..size {
+                        s.set(at + i, at + j, t.get(i, j));
+                    }
+                }
+                at += size;
+            }
+        }
+    }
+    Some(s)
+}
+
+/// SᵀMS.
+fn congruent(s: &Matrix, m: &Matrix) -> Option<Matrix> {
+    s.transpose().matmul(m).ok()?.matmul(s).ok()
+}
+
+/// The pattern S of the congruence that carries a constraint (see the module docs):
+/// `m1` is its matrix at T = I, `probes[k]` at T_k = 2I (the other T's = I), with the
+/// size of T_k. `None` when the rows do not scale as a congruence would scale them.
+fn congruence_pattern(m1: &Matrix, probes: &[(usize, usize, Matrix)]) -> Option<Vec<Blk>> {
+    let n = m1.rows;
+    let mut owner: Vec<Option<usize>> = vec![None; n];
+    for (k, size, m2) in probes {
+        if m2.rows != n || m2.cols != m1.cols {
+            return None;
+        }
+        let scale = m1.max_abs().max(m2.max_abs());
+        if scale == 0.0 {
+            continue;
+        }
+        let tiny = 1e-9 * scale;
+        let near = |r: f64, want: f64| (r - want).abs() <= 1e-9 * want;
+        let mut s: Vec<Option<f64>> = vec![None; n];
+        for (i, si) in s.iter_mut().enumerate() {
+            let a = m1.get(i, i);
+            if a.abs() > tiny {
+                let r = m2.get(i, i) / a;
+                *si = Some(if near(r, 4.0) {
+                    2.0
+                } else if near(r, 1.0) {
+                    1.0
+                } else {
+                    return None;
+                });
+            }
+        }
+        loop {
+            let mut changed = false;
+            for i in 0..n {
+                if s[i].is_some() {
+                    continue;
+                }
+                for j in 0..n {
+                    let (Some(sj), a) = (s[j], m1.get(i, j)) else {
+                        continue;
+                    };
+                    if a.abs() > tiny {
+                        let r = m2.get(i, j) / a / sj;
+                        s[i] = Some(if near(r, 2.0) {
+                            2.0
+                        } else if near(r, 1.0) {
+                            1.0
+                        } else {
+                            return None;
+                        });
+                        changed = true;
+                        break;
+                    }
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        // Rows that vanish at T = I scale like nothing; the identity test below decides.
+        let s: Vec<f64> = s.into_iter().map(|v| v.unwrap_or(1.0)).collect();
+        for i in 0..n {
+            for j in 0..m1.cols {
+                if (m2.get(i, j) - s[i] * s[j] * m1.get(i, j)).abs() > tiny {
+                    return None;
+                }
+            }
+        }
+        for i in 0..n {
+            if s[i] == 2.0 {
+                if owner[i].is_some() {
+                    return None;
+                }
+                owner[i] = Some(*k);
+            }
+        }
+        // Rows of T_k come in whole blocks of its size.
+        let mut i = 0;
+        while i < n {
+            if owner[i] == Some(*k) {
+                if i + size > n || (i..i + size).any(|r| owner[r] != Some(*k)) {
+                    return None;
+                }
+                i += size;
+            } else {
+                i += 1;
+            }
+        }
+    }
+    let mut pattern = Vec::new();
+    let mut i = 0;
+    while i < n {
+        match owner[i] {
+            Some(k) => {
+                let size = probes.iter().find(|p| p.0 == k).map_or(1, |p| p.1);
+                pattern.push(Blk::T(k, size));
+                i += size;
+            }
+            None => {
+                pattern.push(Blk::Id);
+                i += 1;
+            }
+        }
+    }
+    Some(pattern)
+}
+
+/// The matrix of a constraint at x and the size of its terms, |c₀| + Σ|cₖxₖ| per entry.
+fn at_point(c: &ir::Constraint, x: &[f64]) -> (Matrix, Matrix) {
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    for e in &c.matrix.entries {
+        let mut val = e.constant;
+        let mut size = e.constant.abs();
+        for &(id, coef) in &e.terms {
+            let term = coef * x.get(id).copied().unwrap_or(f64::NAN);
+            val += term;
+            size += term.abs();
+        }
+        v.push(val);
+        t.push(size);
+    }
+    let mk = |data| Matrix {
+        rows: c.matrix.rows,
+        cols: c.matrix.cols,
+        data,
+    };
+    (mk(v), mk(t))
+}
+
+/// The smallest eigenvalue of ±m (the sign of `relation`) over its largest entry.
+fn normalised_margin(relation: Relation, m: &Matrix) -> Result<f64, String> {
+    let sign = if relation == Relation::Psd { 1.0 } else { -1.0 };
+    let scale = m.max_abs().max(f64::MIN_POSITIVE);
+    systems::min_eig_sym(&m.scale(sign))
+        .map(|e| e / scale)
+        .map_err(|e| e.to_string())
+}
+
+/// Everything the check of one constraint in original coordinates needs.
+struct Inputs<'a> {
+    c: &'a ir::Constraint,
+    /// The matrix with the recovered controller and Lyapunov matrix.
+    m: &'a Matrix,
+    /// Its estimated error from the recovery (absolute, per entry, without the
+    /// dimension factor).
+    err: &'a Matrix,
+    /// The congruence S at T = Π₁.
+    s: &'a Matrix,
+    /// The solved constraint at x and the size of its terms.
+    lmi: &'a Matrix,
+    terms: &'a Matrix,
 }
 
 /// The original (bilinear) constraint with the recovered Lyapunov matrix.
-fn lyapunov_check(c: &ir::Constraint, m: &Mat, tol: f64) -> Check {
-    let mm = from_mat(m);
-    let scale = mm.max_abs().max(f64::MIN_POSITIVE);
+fn lyapunov_check(i: &Inputs) -> Check {
+    let c = i.c;
+    let dim = i.m.rows.max(1) as f64;
     match c.relation {
         Relation::Eq => {
-            let r = mm.max_abs();
-            // Relative to the magnitude of the terms is not available here (the matrix
-            // is already summed); relative to the constraint's own coefficient scale.
-            let coef: f64 = c
-                .matrix
-                .entries
+            // Carried back to the LMI variables (Sᵀ M S; S = I unless the equality
+            // involves a T-block) and judged entry by entry against the terms of the
+            // solved entry at the point.
+            let (Some(r), Some(dr), Some(round)) = (
+                congruent(i.s, i.m),
+                congruent(&abs(i.s), i.err),
+                congruent(&abs(i.s), &abs(i.m)),
+            ) else {
+                return failed(
+                    &c.name,
+                    "equality in original coordinates",
+                    "shape mismatch",
+                );
+            };
+            let value = relative_residual(&r.data, &i.terms.data);
+            let recovery: Vec<f64> = dr
+                .data
                 .iter()
-                .flat_map(|e| {
-                    std::iter::once(e.constant.abs()).chain(e.terms.iter().map(|t| t.1.abs()))
-                })
-                .fold(0.0, f64::max);
-            let rel = r / coef.max(1.0);
-            Check {
-                constraint: c.name.clone(),
-                what: "equality in original coordinates (residual relative to its coefficients)".into(),
-                value: rel,
-                bound: tol,
-                holds: rel <= tol,
-                method: "entries of the original matrix with the recovered controller and Lyapunov matrix".into(),
-            }
+                .zip(&round.data)
+                .map(|(d, m)| dim * (d + UNIT_ROUNDOFF * m))
+                .collect();
+            let recovery = relative_residual(&recovery, &i.terms.data);
+            let solved = relative_residual(&i.lmi.data, &i.terms.data);
+            let tol = solved + recovery;
+            let verdict = equality_verdict(value, solved, recovery);
+            Check::new(
+                &c.name,
+                "equality in original coordinates (largest residual relative to the size of its terms at the point)",
+                value,
+                tol,
+                verdict,
+                format!(
+                    "entries of the original matrix with the recovered controller and Lyapunov matrix; tolerance = recovery error + the residual of the solved equality{}",
+                    if recovery > CAP {
+                        format!(
+                            "; the recovery error {} is above the cap {}",
+                            lmi_dsl::affine::fmt_num(recovery),
+                            lmi_dsl::affine::fmt_num(CAP)
+                        )
+                    } else {
+                        String::new()
+                    }
+                ),
+            )
         }
         Relation::Psd | Relation::Nsd => {
-            let sign = if c.relation == Relation::Psd {
-                1.0
+            let what = if c.strict {
+                "strict inequality in original coordinates (smallest eigenvalue / largest entry)"
             } else {
-                -1.0
+                "inequality in original coordinates (smallest eigenvalue / largest entry)"
             };
-            let s = mm.scale(sign);
-            match systems::min_eig_sym(&s) {
-                Ok(e) => {
-                    let rel = e / scale;
-                    // In floating point a strict inequality can only be confirmed up to
-                    // the accuracy of the recovery: below `tol` it is marginal.
-                    let holds = rel >= -tol;
-                    let marginal = c.strict && (-tol..tol).contains(&rel);
-                    Check {
-                        constraint: c.name.clone(),
-                        what: format!(
-                            "{} in original coordinates (smallest eigenvalue / largest entry){}",
-                            if c.strict { "strict inequality" } else { "inequality" },
-                            if marginal { ", marginal: within the recovery's accuracy of the boundary" } else { "" }
-                        ),
-                        value: rel,
-                        bound: -tol,
-                        holds,
-                        method: "eigenvalues of the original matrix with the recovered controller and Lyapunov matrix".into(),
-                    }
+            match normalised_margin(c.relation, i.m) {
+                Ok(value) => {
+                    let scale = i.m.max_abs().max(f64::MIN_POSITIVE);
+                    let tol = dim * (i.err.max_abs() + UNIT_ROUNDOFF * scale) / scale;
+                    let verdict = lmi_verdict(value, tol);
+                    let note = match verdict {
+                        Verdict::Marginal => {
+                            ", marginal: within the recovery accuracy of the boundary"
+                        }
+                        Verdict::CannotConfirm => {
+                            ", within its tolerance of the boundary and the tolerance is above the cap"
+                        }
+                        _ => "",
+                    };
+                    Check::new(
+                        &c.name,
+                        format!("{what}{note}"),
+                        value,
+                        tol,
+                        verdict,
+                        "eigenvalues of the original matrix with the recovered controller and Lyapunov matrix; bound = tolerance from the measured recovery error",
+                    )
                 }
-                Err(e) => failed(
-                    &c.name,
-                    "inequality in original coordinates",
-                    &e.to_string(),
-                ),
+                Err(e) => failed(&c.name, what, &e),
             }
         }
     }
 }
 
+/// A constraint without an original-coordinate form: its value in the LMI variables.
+fn lmi_only(c: &ir::Constraint, lmi: &Matrix, terms: &Matrix, why: &str) -> Check {
+    let (what, value) = match c.relation {
+        Relation::Eq => (
+            "no original-coordinate form; checked in the LMI variables only (largest residual relative to its terms at the point)",
+            relative_residual(&lmi.data, &terms.data),
+        ),
+        _ => (
+            "no original-coordinate form; checked in the LMI variables only (smallest eigenvalue / largest entry at the point)",
+            normalised_margin(c.relation, lmi).unwrap_or(f64::NAN),
+        ),
+    };
+    Check::new(
+        &c.name,
+        what,
+        value,
+        f64::NAN,
+        Verdict::LmiOnly,
+        format!("{why}; its verdict is the verification of the LMIs above"),
+    )
+}
+
+type Readings = HashMap<String, Option<Matrix>>;
+
+fn readings(r: lmi_dsl::Reinterpreted) -> Readings {
+    r.constraints
+        .into_iter()
+        .map(|(n, m)| (n, m.as_ref().map(from_mat)))
+        .collect()
+}
 /// Recover every synth's controller at `x` and check everything in original coordinates.
 pub fn recover_and_check(
     name: &str,
@@ -488,36 +1040,28 @@ pub fn recover_and_check(
     if p.synths.is_empty() {
         return report;
     }
-    let mut values = Vec::new();
-    let mut worst_cond: f64 = 1.0;
+    let mut aux = Vec::new();
     for s in &p.synths {
         match recover(p, s, x) {
-            Ok((r, v)) => {
+            Ok((r, a)) => {
                 let eigs = systems::eigenvalues(r.closed_loop()).unwrap_or_default();
-                if let Recovered::OutputFeedback {
-                    cond_i_minus_pq, ..
-                } = &r
-                {
-                    worst_cond = worst_cond.max(*cond_i_minus_pq);
-                }
-                values.push(SynthValues {
-                    name: s.name.clone(),
-                    values: v,
-                });
                 report.synths.push(SynthResult {
                     name: s.name.clone(),
                     recovered: Ok(r),
                     eigenvalues: eigs,
+                    recovery_error: a.error,
                 });
+                aux.push(a);
             }
             Err(e) => report.synths.push(SynthResult {
                 name: s.name.clone(),
                 recovered: Err(e),
                 eigenvalues: Vec::new(),
+                recovery_error: f64::NAN,
             }),
         }
     }
-    if values.len() != p.synths.len() {
+    if aux.len() != p.synths.len() {
         return report;
     }
     // Closed-loop stability of every synth's loop.
@@ -528,54 +1072,241 @@ pub fn recover_and_check(
                 .iter()
                 .map(|e| e.0)
                 .fold(f64::NEG_INFINITY, f64::max);
-            report.checks.push(Check {
-                constraint: format!("synth {}", s.name),
-                what: "closed-loop stability (largest real part of an eigenvalue)".into(),
-                value: abscissa,
-                bound: 0.0,
-                holds: abscissa < 0.0 && s.eigenvalues.len() == r.closed_loop().rows,
-                method: "eigenvalues of the closed-loop state matrix built from the recovered controller".into(),
-            });
+            report.checks.push(Check::pass(
+                &format!("synth {}", s.name),
+                "closed-loop stability (largest real part of an eigenvalue)",
+                abscissa,
+                0.0,
+                abscissa < 0.0 && s.eigenvalues.len() == r.closed_loop().rows,
+                "eigenvalues of the closed-loop state matrix built from the recovered controller",
+            ));
         }
     }
-    let sys = lmi_dsl::reinterpret(name, text, params, x, &values, Frame::System);
+    let synth_values = |vals: &dyn Fn(usize, &str, &Mat) -> Mat,
+                        t: &dyn Fn(usize) -> Option<Mat>| {
+        p.synths
+            .iter()
+            .zip(&aux)
+            .enumerate()
+            .map(|(k, (s, a))| {
+                let mut values: Vec<(String, Mat)> = a
+                    .values
+                    .iter()
+                    .map(|(role, m)| (role.clone(), vals(k, role, m)))
+                    .collect();
+                if let Some(t) = t(k) {
+                    values.push(("T".into(), t));
+                }
+                SynthValues {
+                    name: s.name.clone(),
+                    values,
+                }
+            })
+            .collect::<Vec<_>>()
+    };
+    let read =
+        |values: &[SynthValues], frame| lmi_dsl::reinterpret(name, text, params, x, values, frame);
+    let real = synth_values(&|_, _, m| m.clone(), &|_| None);
+
+    // Closed-loop checks of the constructs.
+    let sys = read(&real, Frame::System);
     let grams: Vec<&lmi_dsl::elaborate::ConstructCall> = sys
         .constructs
         .iter()
         .filter(|c| c.kind == "h2_gram")
         .collect();
+    let mut paired = Vec::new();
     for call in &sys.constructs {
-        let gram = if call.kind == "h2_lyap" && grams.len() == 1 {
-            Some(grams[0])
-        } else {
-            None
-        };
-        report.checks.extend(construct_checks(call, gram));
+        report
+            .checks
+            .extend(construct_checks(call, &grams, &mut paired));
     }
-    let tol = BASE_TOL * worst_cond.max(1.0);
-    let lyap = lmi_dsl::reinterpret(name, text, params, x, &values, Frame::Lyapunov);
-    for (cname, m) in &lyap.constraints {
-        let Some(c) = p.constraints.iter().find(|c| &c.name == cname) else {
-            continue;
-        };
-        match m {
-            Some(m) => {
-                // Constraints that do not involve a synth quantity at all were
-                // verified already; re-checking them here would only repeat that.
-                let uses_synth = c.matrix.entries.iter().any(|e| {
-                    e.terms.iter().any(|t| {
-                        let d = p.scalars[t.0].decl;
-                        p.synths.iter().any(|s| s.vars.contains(&d))
-                    })
-                });
-                if uses_synth {
-                    report.checks.push(lyapunov_check(c, m, tol));
-                }
-            }
-            None => report.not_expressible.push(cname.clone()),
+    for g in &grams {
+        if !paired.contains(&g.constraint) {
+            report.checks.push(Check::unchecked(
+                &g.constraint,
+                "closed-loop H2 norm",
+                "unchecked: no `h2_lyap` constraint was paired with this `h2_gram`",
+            ));
         }
     }
+
+    // The original constraints with the recovered Lyapunov matrix.
+    let lyap = readings(read(&real, Frame::Lyapunov));
+    // The same with every recovered matrix perturbed by PROBE times its relative error
+    // (weighted to the largest), to measure the effect of the recovery error.
+    let weight = |k: usize, role: &str| {
+        let e = if aux[k].exact.contains(&role) {
+            0.0
+        } else {
+            aux[k].error
+        };
+        e + 4.0 * UNIT_ROUNDOFF
+    };
+    let wmax = (0..aux.len())
+        .flat_map(|k| aux[k].values.iter().map(move |(r, _)| (k, r)))
+        .map(|(k, r)| weight(k, r))
+        .fold(4.0 * UNIT_ROUNDOFF, f64::max);
+    let mut rng = Lcg(0x5eed_1357_9bdf_2468);
+    let mut perturbed = real.clone();
+    for (k, sv) in perturbed.iter_mut().enumerate() {
+        for (role, m) in sv.values.iter_mut() {
+            let size = m.data.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let h = PROBE * weight(k, role) / wmax * size;
+            let mut d = rng.matrix(m.rows, m.cols);
+            // A symmetric matrix stays symmetric (the IR rejects asymmetric LMIs).
+            if matches!(role.as_str(), "Pt" | "Y") && m.rows == m.cols {
+                d = d.add(&d.transpose()).unwrap_or(d).scale(0.5);
+            }
+            m.data
+                .iter_mut()
+                .zip(&d.data)
+                .for_each(|(v, r)| *v += h * r);
+        }
+    }
+    let pert = readings(read(&perturbed, Frame::Lyapunov));
+
+    // The congruence test at generic points (see the module docs).
+    let mut g = Lcg(0x0123_4567_89ab_cdef);
+    let generic: Vec<Vec<(String, Mat)>> = aux
+        .iter()
+        .map(|a| {
+            a.values
+                .iter()
+                .map(|(r, m)| (r.clone(), generic_like(r, m, &mut g)))
+                .collect()
+        })
+        .collect();
+    let t_size: Vec<Option<usize>> = aux.iter().map(|a| a.pi1.as_ref().map(|t| t.rows)).collect();
+    let t_random: Vec<Option<Matrix>> = t_size
+        .iter()
+        .map(|s| {
+            s.map(|n| {
+                let r = g.matrix(n, n).scale(0.5);
+                Matrix::identity(n).add(&r).unwrap_or(r)
+            })
+        })
+        .collect();
+    let with_t = |t: &dyn Fn(usize) -> Option<Mat>| {
+        synth_values(&|k, role, _| generic_at(&generic, k, role), t)
+    };
+    let eye_t =
+        |k: usize, factor: f64| t_size[k].map(|n| to_mat(&Matrix::identity(n).scale(factor)));
+    let at_i = readings(read(&with_t(&|k| eye_t(k, 1.0)), Frame::Congruence));
+    let doubled: Vec<(usize, usize, Readings)> = (0..aux.len())
+        .filter_map(|k| t_size[k].map(|n| (k, n)))
+        .map(|(k, n)| {
+            let r = read(
+                &with_t(&|j| eye_t(j, if j == k { 2.0 } else { 1.0 })),
+                Frame::Congruence,
+            );
+            (k, n, readings(r))
+        })
+        .collect();
+    let at_t = readings(read(
+        &with_t(&|k| t_random[k].as_ref().map(to_mat)),
+        Frame::Congruence,
+    ));
+    let pis: Vec<Option<Matrix>> = aux.iter().map(|a| a.pi1.clone()).collect();
+
+    for c in &p.constraints {
+        let uses_synth = c.matrix.entries.iter().any(|e| {
+            e.terms.iter().any(|t| {
+                let d = p.scalars[t.0].decl;
+                p.synths.iter().any(|s| s.vars.contains(&d))
+            })
+        });
+        if !uses_synth {
+            report.checks.push(Check::unchecked(
+                &c.name,
+                "constraint without synth quantities",
+                "unchecked here: it involves no synth quantity, so it reads the same in both coordinates and is covered by the verification of the LMIs",
+            ));
+            continue;
+        }
+        let (lmi, terms) = at_point(c, x);
+        let Some(Some(m)) = lyap.get(&c.name) else {
+            report.not_expressible.push(c.name.clone());
+            report.checks.push(Check::unchecked(
+                &c.name,
+                "original-coordinate form",
+                "unchecked: it uses the transformed variables directly (not through the synth's quantities), so it has no meaning in original coordinates; covered by the verification of the LMIs only",
+            ));
+            continue;
+        };
+        // The congruence pattern and its identity at a generic T.
+        let equivalent = (|| {
+            let m1 = at_i.get(&c.name)?.as_ref()?;
+            let probes: Vec<(usize, usize, Matrix)> = doubled
+                .iter()
+                .map(|(k, n, r)| Some((*k, *n, r.get(&c.name)?.clone()?)))
+                .collect::<Option<_>>()?;
+            let pattern = congruence_pattern(m1, &probes)?;
+            let s = build_s(&pattern, &t_random)?;
+            let mt = at_t.get(&c.name)?.as_ref()?;
+            let expect = congruent(&s, m1)?;
+            let size = congruent(&abs(&s), &abs(m1))?.max_abs();
+            let off = mt.sub(&expect).ok()?.max_abs();
+            (off <= 1e-8 * size.max(f64::MIN_POSITIVE)).then_some(pattern)
+        })();
+        let Some(pattern) = equivalent else {
+            report.checks.push(lmi_only(
+                c,
+                &lmi,
+                &terms,
+                "the congruence of Eq. (35) does not carry it (a constant or a constant factor against a transformed block, or a part of one)",
+            ));
+            continue;
+        };
+        let Some(s) = build_s(&pattern, &pis) else {
+            report.checks.push(failed(
+                &c.name,
+                "original-coordinate form",
+                "internal error: no Π₁",
+            ));
+            continue;
+        };
+        if m.rows != c.matrix.rows || s.rows != m.rows {
+            report.checks.push(failed(
+                &c.name,
+                "original-coordinate form",
+                "internal error: its size differs from the solved LMI's",
+            ));
+            continue;
+        }
+        let err = match pert.get(&c.name) {
+            Some(Some(mp)) => mp
+                .sub(m)
+                .map(|d| abs(&d).scale(wmax / PROBE))
+                .unwrap_or_else(|_| Matrix {
+                    rows: m.rows,
+                    cols: m.cols,
+                    data: vec![f64::INFINITY; m.data.len()],
+                }),
+            _ => Matrix {
+                rows: m.rows,
+                cols: m.cols,
+                data: vec![f64::INFINITY; m.data.len()],
+            },
+        };
+        report.checks.push(lyapunov_check(&Inputs {
+            c,
+            m,
+            err: &err,
+            s: &s,
+            lmi: &lmi,
+            terms: &terms,
+        }));
+    }
     report
+}
+
+fn generic_at(generic: &[Vec<(String, Mat)>], k: usize, role: &str) -> Mat {
+    generic[k]
+        .iter()
+        .find(|(r, _)| r == role)
+        .map(|(_, m)| m.clone())
+        .unwrap_or_else(|| Mat::scalar(1.0))
 }
 
 fn mat_json(m: &Matrix) -> Value {
@@ -624,6 +1355,10 @@ pub fn report_json(r: &ControllerReport) -> (Value, Value, Value) {
             }),
             Err(e) => json!({ "error": e }),
         };
+        let mut entry = entry;
+        if let Some(o) = entry.as_object_mut() {
+            o.insert("recovery_error".into(), num(s.recovery_error));
+        }
         controller.insert(s.name.clone(), entry);
         closed.insert(s.name.clone(), json!({ "eigenvalues": eigs }));
     }
@@ -633,7 +1368,8 @@ pub fn report_json(r: &ControllerReport) -> (Value, Value, Value) {
         .map(|c| {
             json!({
                 "constraint": c.constraint, "what": c.what, "value": num(c.value),
-                "bound": num(c.bound), "holds": c.holds, "method": c.method,
+                "bound": num(c.bound), "holds": c.holds, "verdict": c.verdict.as_str(),
+                "method": c.method,
             })
         })
         .collect();
@@ -741,20 +1477,19 @@ pub fn report_text(r: &ControllerReport) -> String {
     }
     s.push_str("\nchecks in original coordinates (independent of the LMIs):\n");
     for c in &r.checks {
+        let numbers = match c.verdict {
+            Verdict::Unchecked => String::new(),
+            Verdict::LmiOnly => format!(": {}", fmt_num(c.value)),
+            _ if c.bound.is_nan() => format!(": {}", fmt_num(c.value)),
+            _ => format!(": {} (bound {})", fmt_num(c.value), fmt_num(c.bound)),
+        };
         s.push_str(&format!(
-            "  {:<18} {:<6} {}: {} (bound {})\n      {}\n",
+            "  {:<18} {:<6} {}{}\n      {}\n",
             c.constraint,
-            if c.holds { "holds" } else { "FAILS" },
+            c.verdict.as_str(),
             c.what,
-            fmt_num(c.value),
-            fmt_num(c.bound),
+            numbers,
             c.method
-        ));
-    }
-    if !r.not_expressible.is_empty() {
-        s.push_str(&format!(
-            "  not expressible in original coordinates (they use transformed variables directly): {}\n",
-            r.not_expressible.join(", ")
         ));
     }
     s.push_str(&format!(

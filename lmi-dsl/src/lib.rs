@@ -151,7 +151,9 @@ pub struct Reinterpreted {
 }
 
 /// The recovered values of one `synth` declaration, by role (`Ac`, `Bc`, `Cc`, `Dc`,
-/// `Pt` for outfb; `K`, `Y` for statefb; `K`, `p` for pgain).
+/// `Pt` for outfb; `K`, `Y` for statefb; `K`, `p` for pgain), plus `T` for
+/// [`synth::Frame::Congruence`].
+#[derive(Clone, Debug)]
 pub struct SynthValues {
     pub name: String,
     pub values: Vec<(String, affine::Mat)>,

@@ -87,6 +87,12 @@ pub enum Frame {
     /// P̃B̃ — every constraint becomes the original (bilinear) matrix inequality in the
     /// recovered controller, e.g. (23) and (28)-(33) of the paper.
     Lyapunov,
+    /// The Lyapunov frame seen through a congruence T (the name `K.__T`, bound by the
+    /// caller; outfb only, the other kinds read as in [`Frame::Lyapunov`]): `K.X` is
+    /// TᵀP̃T, `K.A` is TᵀP̃ÃT, `K.B(.)` is TᵀP̃B̃, `K.C(.)` is C̃T, `K.D(.)` is D̃. T = Π₁
+    /// gives the transformed quantities of Eq. (35) back and T = I the Lyapunov frame;
+    /// comparing the two tells whether a constraint is carried by the congruence.
+    Congruence,
 }
 
 /// The text of a synth kind in original coordinates. The recovered matrices are the
@@ -108,12 +114,19 @@ fn original_text(kind: &str, frame: Frame) -> &'static str {
              def {K}.C(__cz, __dzu) = [__cz + __dzu*{K}.__Dc*__C, __dzu*{K}.__Cc];\n\
              def {K}.D(__dzw, __dzu, __dyw) = __dzw + __dzu*{K}.__Dc*__dyw;\n"
         }
+        ("outfb", Frame::Congruence) => {
+            "let {K}.X = {K}.__T'*{K}.__Pt*{K}.__T;\n\
+             let {K}.A = {K}.__T'*{K}.__Pt*[__A + __B*{K}.__Dc*__C, __B*{K}.__Cc; {K}.__Bc*__C, {K}.__Ac]*{K}.__T;\n\
+             def {K}.B(__bw, __dyw) = {K}.__T'*{K}.__Pt*[__bw + __B*{K}.__Dc*__dyw; {K}.__Bc*__dyw];\n\
+             def {K}.C(__cz, __dzu) = [__cz + __dzu*{K}.__Dc*__C, __dzu*{K}.__Cc]*{K}.__T;\n\
+             def {K}.D(__dzw, __dzu, __dyw) = __dzw + __dzu*{K}.__Dc*__dyw;\n"
+        }
         ("statefb", Frame::System) => {
             "let {K}.X = eye(rows(__A));\n\
              let {K}.A = __A + __B*{K}.__K;\n\
              def {K}.C(__cz, __dzu) = __cz + __dzu*{K}.__K;\n"
         }
-        ("statefb", Frame::Lyapunov) => {
+        ("statefb", Frame::Lyapunov | Frame::Congruence) => {
             "let {K}.X = {K}.__Y;\n\
              let {K}.A = (__A + __B*{K}.__K)*{K}.__Y;\n\
              def {K}.C(__cz, __dzu) = (__cz + __dzu*{K}.__K)*{K}.__Y;\n"
@@ -123,7 +136,7 @@ fn original_text(kind: &str, frame: Frame) -> &'static str {
              let {K}.A = __A + __B*{K}.__K;\n\
              def {K}.S(__m0, __m1) = __m0 + __m1*{K}.__K;\n"
         }
-        (_, Frame::Lyapunov) => {
+        (_, Frame::Lyapunov | Frame::Congruence) => {
             "let {K}.X = {K}.__p;\n\
              let {K}.A = {K}.__p*(__A + __B*{K}.__K);\n\
              def {K}.S(__m0, __m1) = {K}.__p*(__m0 + __m1*{K}.__K);\n"
