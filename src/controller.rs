@@ -755,107 +755,161 @@ fn build_s(pattern: &[Blk], ts: &[Option<Matrix>]) -> Option<Matrix> {
     Some(s)
 }
 
-/// SᵀMS.
-fn congruent(s: &Matrix, m: &Matrix) -> Option<Matrix> {
-    s.transpose().matmul(m).ok()?.matmul(s).ok()
-}
-
-/// The pattern S of the congruence that carries a constraint (see the module docs):
-/// `m1` is its matrix at T = I, `probes[k]` at T_k = 2I (the other T's = I), with the
-/// size of T_k. `None` when the rows do not scale as a congruence would scale them.
-fn congruence_pattern(m1: &Matrix, probes: &[(usize, usize, Matrix)]) -> Option<Vec<Blk>> {
-    let n = m1.rows;
-    let mut owner: Vec<Option<usize>> = vec![None; n];
-    for (k, size, m2) in probes {
-        if m2.rows != n || m2.cols != m1.cols {
-            return None;
+/// The factor (1 or 2) by which each row and column of a constraint scales when T_k
+/// goes from I to 2I: the candidates consistent with `m2 = diag(a) m1 diag(b)`
+/// (`symmetric`: a = b). A connected set of entries that all double leaves open which
+/// side carries the T; both choices are returned (at most `limit` in all).
+fn scale_factors(
+    m1: &Matrix,
+    m2: &Matrix,
+    symmetric: bool,
+    limit: usize,
+) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let (r, c) = (m1.rows, m1.cols);
+    if m2.rows != r || m2.cols != c || (symmetric && r != c) {
+        return Vec::new();
+    }
+    let scale = m1.max_abs().max(m2.max_abs());
+    let tiny = 1e-9 * scale;
+    // Variables: rows 0..r, columns r..r+c (or the rows again when symmetric).
+    let nv = if symmetric { r } else { r + c };
+    let col = |j: usize| if symmetric { j } else { r + j };
+    let mut edges: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nv];
+    for i in 0..r {
+        for j in 0..c {
+            let (x1, x2) = (m1.get(i, j), m2.get(i, j));
+            if x1.abs() <= tiny {
+                if x2.abs() > tiny {
+                    return Vec::new();
+                }
+                continue;
+            }
+            let q = x2 / x1;
+            let Some(q) = [1.0, 2.0, 4.0]
+                .into_iter()
+                .find(|w| (q - w).abs() <= 1e-9 * w)
+            else {
+                return Vec::new();
+            };
+            edges[i].push((col(j), q));
+            edges[col(j)].push((i, q));
         }
-        let scale = m1.max_abs().max(m2.max_abs());
-        if scale == 0.0 {
+    }
+    // Connected components, each with its consistent root choices.
+    let mut comp = vec![usize::MAX; nv];
+    let mut choices: Vec<Vec<Vec<(usize, f64)>>> = Vec::new();
+    for root in 0..nv {
+        if comp[root] != usize::MAX {
             continue;
         }
-        let tiny = 1e-9 * scale;
-        let near = |r: f64, want: f64| (r - want).abs() <= 1e-9 * want;
-        let mut s: Vec<Option<f64>> = vec![None; n];
-        for (i, si) in s.iter_mut().enumerate() {
-            let a = m1.get(i, i);
-            if a.abs() > tiny {
-                let r = m2.get(i, i) / a;
-                *si = Some(if near(r, 4.0) {
-                    2.0
-                } else if near(r, 1.0) {
-                    1.0
-                } else {
-                    return None;
-                });
-            }
-        }
-        loop {
-            let mut changed = false;
-            for i in 0..n {
-                if s[i].is_some() {
-                    continue;
+        let id = choices.len();
+        let mut members = vec![root];
+        comp[root] = id;
+        let mut k = 0;
+        while k < members.len() {
+            for &(w, _) in &edges[members[k]] {
+                if comp[w] == usize::MAX {
+                    comp[w] = id;
+                    members.push(w);
                 }
-                for j in 0..n {
-                    let (Some(sj), a) = (s[j], m1.get(i, j)) else {
-                        continue;
-                    };
-                    if a.abs() > tiny {
-                        let r = m2.get(i, j) / a / sj;
-                        s[i] = Some(if near(r, 2.0) {
-                            2.0
-                        } else if near(r, 1.0) {
-                            1.0
-                        } else {
-                            return None;
-                        });
-                        changed = true;
-                        break;
+            }
+            k += 1;
+        }
+        let mut ok = Vec::new();
+        for start in [1.0, 2.0] {
+            let mut val: HashMap<usize, f64> = HashMap::new();
+            val.insert(root, start);
+            let mut stack = vec![root];
+            let mut good = true;
+            while let Some(u) = stack.pop() {
+                for &(w, q) in &edges[u] {
+                    let want = q / val[&u];
+                    match val.get(&w) {
+                        Some(&have) if have != want => good = false,
+                        Some(_) => {}
+                        None if want == 1.0 || want == 2.0 => {
+                            val.insert(w, want);
+                            stack.push(w);
+                        }
+                        None => good = false,
                     }
                 }
             }
-            if !changed {
+            if good {
+                ok.push(val.into_iter().collect());
+            }
+            // An isolated row or column scales like nothing: 1.
+            if edges[root].is_empty() {
                 break;
             }
         }
-        // Rows that vanish at T = I scale like nothing; the identity test below decides.
-        let s: Vec<f64> = s.into_iter().map(|v| v.unwrap_or(1.0)).collect();
-        for i in 0..n {
-            for j in 0..m1.cols {
-                if (m2.get(i, j) - s[i] * s[j] * m1.get(i, j)).abs() > tiny {
-                    return None;
+        if ok.is_empty() {
+            return Vec::new();
+        }
+        choices.push(ok);
+    }
+    let mut out: Vec<Vec<f64>> = vec![vec![1.0; nv]];
+    for options in &choices {
+        let mut next = Vec::new();
+        for base in &out {
+            for o in options {
+                let mut v = base.clone();
+                for &(w, x) in o {
+                    v[w] = x;
                 }
+                next.push(v);
             }
         }
-        for i in 0..n {
-            if s[i] == 2.0 {
-                if owner[i].is_some() {
-                    return None;
-                }
-                owner[i] = Some(*k);
-            }
-        }
-        // Rows of T_k come in whole blocks of its size.
-        let mut i = 0;
-        while i < n {
-            if owner[i] == Some(*k) {
-                if i + size > n || (i..i + size).any(|r| owner[r] != Some(*k)) {
-                    return None;
-                }
-                i += size;
+        next.truncate(limit);
+        out = next;
+    }
+    out.into_iter()
+        .map(|v| {
+            let a = v[..r].to_vec();
+            let b = if symmetric {
+                a.clone()
             } else {
-                i += 1;
+                v[r..].to_vec()
+            };
+            (a, b)
+        })
+        .collect()
+}
+
+/// Rows (or columns) that scale by 2 under T_k: they must come in whole blocks of the
+/// size of T_k, and no row may belong to two synths' T.
+fn claim(owner: &mut [Option<usize>], factors: &[f64], k: usize, size: usize) -> bool {
+    for (o, &f) in owner.iter_mut().zip(factors) {
+        if f == 2.0 {
+            if o.is_some() {
+                return false;
             }
+            *o = Some(k);
         }
     }
+    let mut i = 0;
+    while i < owner.len() {
+        if owner[i] == Some(k) {
+            if i + size > owner.len() || (i..i + size).any(|r| owner[r] != Some(k)) {
+                return false;
+            }
+            i += size;
+        } else {
+            i += 1;
+        }
+    }
+    true
+}
+
+fn blocks(owner: &[Option<usize>], sizes: &[(usize, usize)]) -> Vec<Blk> {
     let mut pattern = Vec::new();
     let mut i = 0;
-    while i < n {
+    while i < owner.len() {
         match owner[i] {
             Some(k) => {
-                let size = probes.iter().find(|p| p.0 == k).map_or(1, |p| p.1);
+                let size = sizes.iter().find(|p| p.0 == k).map_or(1, |p| p.1);
                 pattern.push(Blk::T(k, size));
-                i += size;
+                i += size.max(1);
             }
             None => {
                 pattern.push(Blk::Id);
@@ -863,7 +917,61 @@ fn congruence_pattern(m1: &Matrix, probes: &[(usize, usize, Matrix)]) -> Option<
             }
         }
     }
-    Some(pattern)
+    pattern
+}
+
+/// The row and column patterns (S_r, S_c) of the congruence that carries a constraint
+/// (module docs): `m1` is its matrix at T = I, `probes` its matrix at T_k = 2I (the
+/// other T's = I) with the size of T_k, `mt` its matrix at the generic T's `ts`.
+/// `None` when no pattern makes M(T) = S_rᵀ M(I) S_c hold at the generic point.
+fn congruence(
+    m1: &Matrix,
+    probes: &[(usize, usize, Matrix)],
+    mt: &Matrix,
+    ts: &[Option<Matrix>],
+    symmetric: bool,
+) -> Option<(Vec<Blk>, Vec<Blk>)> {
+    const LIMIT: usize = 64;
+    let sizes: Vec<(usize, usize)> = probes.iter().map(|p| (p.0, p.1)).collect();
+    // Every combination of the candidates of each synth (at most LIMIT).
+    let mut combos: Vec<(Vec<Option<usize>>, Vec<Option<usize>>)> =
+        vec![(vec![None; m1.rows], vec![None; m1.cols])];
+    for (k, size, m2) in probes {
+        let cands = scale_factors(m1, m2, symmetric, LIMIT);
+        let mut next = Vec::new();
+        for (ro, co) in &combos {
+            for (a, b) in &cands {
+                let (mut ro, mut co) = (ro.clone(), co.clone());
+                if claim(&mut ro, a, *k, *size) && claim(&mut co, b, *k, *size) {
+                    next.push((ro, co));
+                }
+            }
+        }
+        next.truncate(LIMIT);
+        combos = next;
+    }
+    for (ro, co) in combos {
+        let (pr, pc) = (blocks(&ro, &sizes), blocks(&co, &sizes));
+        let (Some(sr), Some(sc)) = (build_s(&pr, ts), build_s(&pc, ts)) else {
+            continue;
+        };
+        let (Some(expect), Some(size)) = (
+            congruent2(&sr, m1, &sc),
+            congruent2(&abs(&sr), &abs(m1), &abs(&sc)),
+        ) else {
+            continue;
+        };
+        let Ok(off) = mt.sub(&expect) else { continue };
+        if off.max_abs() <= 1e-8 * size.max_abs().max(f64::MIN_POSITIVE) {
+            return Some((pr, pc));
+        }
+    }
+    None
+}
+
+/// S_rᵀ M S_c.
+fn congruent2(sr: &Matrix, m: &Matrix, sc: &Matrix) -> Option<Matrix> {
+    sr.transpose().matmul(m).ok()?.matmul(sc).ok()
 }
 
 /// The matrix of a constraint at x and the size of its terms, |c₀| + Σ|cₖxₖ| per entry.
@@ -905,8 +1013,9 @@ struct Inputs<'a> {
     /// Its estimated error from the recovery (absolute, per entry, without the
     /// dimension factor).
     err: &'a Matrix,
-    /// The congruence S at T = Π₁.
-    s: &'a Matrix,
+    /// The congruence (S_r, S_c) at T = Π₁.
+    sr: &'a Matrix,
+    sc: &'a Matrix,
     /// The solved constraint at x and the size of its terms.
     lmi: &'a Matrix,
     terms: &'a Matrix,
@@ -922,9 +1031,9 @@ fn lyapunov_check(i: &Inputs) -> Check {
             // involves a T-block) and judged entry by entry against the terms of the
             // solved entry at the point.
             let (Some(r), Some(dr), Some(round)) = (
-                congruent(i.s, i.m),
-                congruent(&abs(i.s), i.err),
-                congruent(&abs(i.s), &abs(i.m)),
+                congruent2(i.sr, i.m, i.sc),
+                congruent2(&abs(i.sr), i.err, &abs(i.sc)),
+                congruent2(&abs(i.sr), &abs(i.m), &abs(i.sc)),
             ) else {
                 return failed(
                     &c.name,
@@ -1241,13 +1350,8 @@ pub fn recover_and_check(
                 .iter()
                 .map(|(k, n, r)| Some((*k, *n, r.get(&c.name)?.clone()?)))
                 .collect::<Option<_>>()?;
-            let pattern = congruence_pattern(m1, &probes)?;
-            let s = build_s(&pattern, &t_random)?;
             let mt = at_t.get(&c.name)?.as_ref()?;
-            let expect = congruent(&s, m1)?;
-            let size = congruent(&abs(&s), &abs(m1))?.max_abs();
-            let off = mt.sub(&expect).ok()?.max_abs();
-            (off <= 1e-8 * size.max(f64::MIN_POSITIVE)).then_some(pattern)
+            congruence(m1, &probes, mt, &t_random, c.relation != Relation::Eq)
         })();
         let Some(pattern) = equivalent else {
             report.checks.push(lmi_only(
@@ -1258,7 +1362,7 @@ pub fn recover_and_check(
             ));
             continue;
         };
-        let Some(s) = build_s(&pattern, &pis) else {
+        let (Some(sr), Some(sc)) = (build_s(&pattern.0, &pis), build_s(&pattern.1, &pis)) else {
             report.checks.push(failed(
                 &c.name,
                 "original-coordinate form",
@@ -1266,7 +1370,11 @@ pub fn recover_and_check(
             ));
             continue;
         };
-        if m.rows != c.matrix.rows || s.rows != m.rows {
+        if m.rows != c.matrix.rows
+            || m.cols != c.matrix.cols
+            || sr.rows != m.rows
+            || sc.rows != m.cols
+        {
             report.checks.push(failed(
                 &c.name,
                 "original-coordinate form",
@@ -1293,7 +1401,8 @@ pub fn recover_and_check(
             c,
             m,
             err: &err,
-            s: &s,
+            sr: &sr,
+            sc: &sc,
             lmi: &lmi,
             terms: &terms,
         }));
@@ -1497,4 +1606,88 @@ pub fn report_text(r: &ControllerReport) -> String {
         if r.verified() { "yes" } else { "no" }
     ));
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The audit's `spr_weighted.lmi` entry, by hand: the entry is off by 60.5 with
+    /// terms of size 39.5 and 100, so its relative residual is 60.5 / 139.5 = 0.43369…
+    /// (against the raw coefficient 1e10 it would have looked like 6.05e-9).
+    #[test]
+    fn equality_residual_is_relative_to_its_terms() {
+        let r = relative_residual(&[60.5, 0.0, 1e-20], &[39.5 + 100.0, 0.0, 1.0]);
+        assert!((r - 60.5 / 139.5).abs() < 1e-15, "{r}");
+        assert_eq!(equality_verdict(r, 0.0, 1e-12), Verdict::Fails);
+        // Within the residual of the solved equality plus the recovery error: holds;
+        // with a recovery error above the cap: cannot be confirmed.
+        assert_eq!(equality_verdict(1e-9, 1e-9, 1e-12), Verdict::Holds);
+        assert_eq!(equality_verdict(1e-9, 0.0, 1e-3), Verdict::CannotConfirm);
+        // A nonzero residual where the solved entry has no terms at all counts.
+        assert_eq!(relative_residual(&[1e-30], &[0.0]), f64::INFINITY);
+    }
+
+    /// The old tolerance 1e-7 cond(I - PQ) with cond = 1.67e8 (the audit's xbound
+    /// case): value -0.51 was "holds". Now a tolerance above the cap cannot confirm.
+    #[test]
+    fn an_impossible_tolerance_cannot_confirm() {
+        let tol = 1e-7 * 1.667e8;
+        assert_eq!(lmi_verdict(-0.51, tol), Verdict::CannotConfirm);
+        assert_eq!(lmi_verdict(0.0148, 1e-7), Verdict::Holds);
+        assert_eq!(lmi_verdict(1e-16, 1e-7), Verdict::Marginal);
+        assert_eq!(lmi_verdict(-1e-3, 1e-7), Verdict::Fails);
+        assert_eq!(lmi_verdict(f64::NAN, 1e-7), Verdict::CannotConfirm);
+    }
+
+    /// Through `lyapunov_check`: a 2x2 LMI whose normalised margin (1e-9) lies within a
+    /// recovery error of 1e-3 per entry (tolerance 2·(1e-3 + u) > cap) cannot be
+    /// confirmed, and the controller is then not verified.
+    #[test]
+    fn unconfirmable_check_makes_the_controller_unverified() {
+        let c = lmi_dsl::compile("t.lmi", "var x: scalar; lmi c: [x, 0; 0, 1] > 0;", &[]);
+        let p = c.problem.expect("compiles");
+        let con = &p.constraints[0];
+        let m = Matrix::diag(&[1e-9, 1.0]);
+        let err = Matrix::new(2, 2, vec![1e-3; 4]).unwrap();
+        let id = Matrix::identity(2);
+        let (lmi, terms) = at_point(con, &[1e-9]);
+        let check = lyapunov_check(&Inputs {
+            c: con,
+            m: &m,
+            err: &err,
+            sr: &id,
+            sc: &id,
+            lmi: &lmi,
+            terms: &terms,
+        });
+        assert_eq!(check.verdict, Verdict::CannotConfirm, "{check:?}");
+        assert!((check.bound - 2.0 * (1e-3 + UNIT_ROUNDOFF)).abs() < 1e-15);
+        assert!(!check.holds);
+        let report = ControllerReport {
+            synths: Vec::new(),
+            checks: vec![check],
+            not_expressible: Vec::new(),
+        };
+        assert!(!report.verified());
+    }
+
+    /// The congruence test on hand-made readings of a 2x2 T-block: `K.X` (M(T) = TᵀPT)
+    /// is carried; `K.X - 8I` (M(T) = TᵀPT - 8I) is not.
+    #[test]
+    fn congruence_test_separates_homogeneous_forms() {
+        let p = Matrix::from_rows(&[[2.0, 0.5], [0.5, 1.0]]).unwrap();
+        let t = Matrix::from_rows(&[[1.2, -0.3], [0.4, 0.9]]).unwrap();
+        let two = Matrix::identity(2).scale(2.0);
+        let tpt = |t: &Matrix| t.transpose().matmul(&p).unwrap().matmul(t).unwrap();
+        let ts = vec![Some(t.clone())];
+        let probes = vec![(0, 2, tpt(&two))];
+        let found = congruence(&p, &probes, &tpt(&t), &ts, true);
+        assert_eq!(found, Some((vec![Blk::T(0, 2)], vec![Blk::T(0, 2)])));
+        let eight = Matrix::identity(2).scale(8.0);
+        let m1 = p.sub(&eight).unwrap();
+        let probes = vec![(0, 2, tpt(&two).sub(&eight).unwrap())];
+        let mt = tpt(&t).sub(&eight).unwrap();
+        assert_eq!(congruence(&m1, &probes, &mt, &ts, true), None);
+    }
 }
