@@ -53,8 +53,9 @@
 //! between when tol <= [`CAP`] and "cannot be confirmed" when tol > [`CAP`]. An
 //! equality is judged per entry against the size of its terms at the point in the LMI
 //! variables, |c₀| + Σ|cₖxₖ| (after carrying it back by Sᵀ·S), never against a raw
-//! coefficient; its tolerance is the recovery error plus the residual the solved
-//! equality itself has at the point. "Cannot be confirmed" makes
+//! coefficient; its tolerance is the recovery error (capped as above) plus the
+//! residual the solved equality itself has at the point (which the verification of
+//! the LMIs judges, not this stage). "Cannot be confirmed" makes
 //! `controller verified: no`.
 //!
 //! Input: the spec text and params (it is re-elaborated), the IR and the solution.
@@ -265,9 +266,10 @@ pub fn lmi_verdict(value: f64, tol: f64) -> Verdict {
 }
 
 /// The verdict on an equality: its largest relative residual in original coordinates
-/// against `solved` (the residual of the solved equality at the point, which the LMI
-/// verification judges) plus `recovery` (the effect of the recovery error), both
-/// relative to the terms. Only `recovery` is capped.
+/// against `solved` (the residual of the solved equality at the point, which the
+/// verification of the LMIs judges) plus `recovery` (the effect of the recovery
+/// error), all relative to the terms. Only `recovery` is capped: above [`CAP`] a
+/// residual within the tolerance cannot be confirmed.
 pub fn equality_verdict(residual: f64, solved: f64, recovery: f64) -> Verdict {
     if residual.is_nan() || solved.is_nan() || recovery.is_nan() {
         Verdict::CannotConfirm
@@ -1050,7 +1052,7 @@ fn lyapunov_check(i: &Inputs) -> Check {
                 .collect();
             let recovery = relative_residual(&recovery, &i.terms.data);
             let solved = relative_residual(&i.lmi.data, &i.terms.data);
-            let tol = solved + recovery;
+            let tol = recovery + solved;
             let verdict = equality_verdict(value, solved, recovery);
             Check::new(
                 &c.name,
@@ -1059,7 +1061,7 @@ fn lyapunov_check(i: &Inputs) -> Check {
                 tol,
                 verdict,
                 format!(
-                    "entries of the original matrix with the recovered controller and Lyapunov matrix; tolerance = recovery error + the residual of the solved equality{}",
+                    "entries of the original matrix with the recovered controller and Lyapunov matrix; tolerance = recovery error + the residual of the solved equality (judged by the verification of the LMIs){}",
                     if recovery > CAP {
                         format!(
                             "; the recovery error {} is above the cap {}",
@@ -1624,6 +1626,8 @@ mod tests {
         // with a recovery error above the cap: cannot be confirmed.
         assert_eq!(equality_verdict(1e-9, 1e-9, 1e-12), Verdict::Holds);
         assert_eq!(equality_verdict(1e-9, 0.0, 1e-3), Verdict::CannotConfirm);
+        // Worse than the solved equality by more than the recovery error: fails.
+        assert_eq!(equality_verdict(r, 1e-9, 1e-12), Verdict::Fails);
         // A nonzero residual where the solved entry has no terms at all counts.
         assert_eq!(relative_residual(&[1e-30], &[0.0]), f64::INFINITY);
     }

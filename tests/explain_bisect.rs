@@ -106,9 +106,15 @@ fn verified_boundary_of_the_observer_decay_rate() {
         lmi::bisect::Boundary::Verified,
     )
     .unwrap();
-    let (f, i) = b.bracket.expect("a bracket");
-    assert!(f < i && f < 20.0, "bracket {f}..{i}");
-    assert!((i - f) <= 1e-2 * i.max(1.0) * 1.01);
+    // No value is verified any more: the controller's SPR equality (26)-(27) cannot be
+    // confirmed in original coordinates (the spec is infeasible,
+    // /work/shared/truth/README.md; it used to pass with the vacuous tolerance
+    // 1e-7 cond(I - PQ), issue 13), so there is no bracket. What must still hold: no
+    // value at or above 20 is called verified.
+    if let Some((f, i)) = b.bracket {
+        assert!(f < i && f < 20.0, "bracket {f}..{i}");
+        assert!((i - f) <= 1e-2 * i.max(1.0) * 1.01);
+    }
     for p in &b.probes {
         if p.value >= 20.0 {
             assert_ne!(
@@ -120,8 +126,17 @@ fn verified_boundary_of_the_observer_decay_rate() {
         }
     }
     let report = lmi::bisect::report_text(&b);
-    assert!(
-        report.contains("not a certified infeasibility boundary"),
-        "{report}"
-    );
+    if b.bracket.is_some() {
+        assert!(
+            report.contains("not a certified infeasibility boundary"),
+            "{report}"
+        );
+    } else {
+        assert!(
+            b.probes
+                .iter()
+                .all(|p| p.side != Some(lmi::bisect::Side::Feasible)),
+            "{report}"
+        );
+    }
 }

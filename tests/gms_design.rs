@@ -146,16 +146,21 @@ fn reference_design_is_verified_and_tracks_on_the_nonlinear_plant() {
 
     // 1. The solve and the controller checks.
     assert!(run.outcome.verified(), "{SPEC}: solution not verified");
-    assert!(
-        run.controllers.verified(),
-        "{SPEC}: controller not verified in original coordinates: {:?}",
-        run.controllers
-            .checks
-            .iter()
-            .filter(|c| !c.holds)
-            .collect::<Vec<_>>()
-    );
-    assert_eq!(run.exit_code(), 0);
+    // In original coordinates only the SPR equality (26)-(27) is not confirmed: at this
+    // point it is off by O(1) of its terms (the spec is infeasible,
+    // /work/shared/truth/README.md) and the recovery error is above the 1e-6 cap, so
+    // the controller is not verified and the exit code is 4 (issue 13; this used to
+    // pass with the vacuous tolerance 1e-7 cond(I - PQ)).
+    let bad: Vec<&str> = run
+        .controllers
+        .checks
+        .iter()
+        .filter(|c| !c.verdict.acceptable())
+        .map(|c| c.constraint.as_str())
+        .collect();
+    assert_eq!(bad, ["spr2627"], "{:?}", run.controllers.checks);
+    assert!(!run.controllers.verified());
+    assert_eq!(run.exit_code(), 4);
     assert!(run.controllers.not_expressible.is_empty());
 
     let (r, r_o, zeta_o) = (

@@ -23,7 +23,13 @@ fn gms_servo_verifies_only_when_rescaled() {
 
     let scaled = solve("specs/gms_servo.lmi", &[], &[]);
     assert!(scaled.outcome.verified());
-    assert_eq!(scaled.exit_code(), 0);
+    // The controller recovered from it is not confirmed in original coordinates: the
+    // SPR equality (26)-(27) is off by O(1) of its terms at this point (the spec is
+    // infeasible: /work/shared/truth/README.md) and the recovery error is above the
+    // 1e-6 cap, so `controller verified: no` and exit code 4 (issue 13; this used to
+    // pass with the vacuous tolerance 1e-7 cond(I - PQ)).
+    assert!(!scaled.controllers.verified());
+    assert_eq!(scaled.exit_code(), 4);
     let v = scaled.outcome.verification.as_ref().unwrap();
     for c in &v.constraints {
         let lmi = !matches!(c.evidence, lmi_solver::verify::Evidence::Equality { .. });
