@@ -46,8 +46,9 @@
 //! Eq. (37) residual, the asymmetry of R; ‖KY − W‖/‖W‖). Copies of solver variables
 //! (Dc = D̂, Y, p) carry none. Its effect on a constraint is measured:
 //! the spec is re-read with every recovered matrix perturbed by a pseudo-random
-//! relative amount of that size, and the change of the matrix, times its dimension,
-//! plus the rounding of the evaluation (n·u·max|M|), is the tolerance. An LMI
+//! relative amount of that size; the 2-norm of the change of the matrix (by Weyl's
+//! inequality, how far it moves the eigenvalues) plus the rounding of the evaluation
+//! (n·u·max|M|), over max|M|, is the tolerance. An LMI
 //! (value = smallest eigenvalue of ±M / max|M|) holds when value > tol, fails when
 //! value < −tol, is marginal (holds within the recovery accuracy of the boundary) in
 //! between when tol <= [`CAP`] and "cannot be confirmed" when tol > [`CAP`]. An
@@ -1012,8 +1013,8 @@ struct Inputs<'a> {
     c: &'a ir::Constraint,
     /// The matrix with the recovered controller and Lyapunov matrix.
     m: &'a Matrix,
-    /// Its estimated error from the recovery (absolute, per entry, without the
-    /// dimension factor).
+    /// Its estimated change from the recovery error (the measured change under a
+    /// perturbation of the recovered matrices of the size of their error).
     err: &'a Matrix,
     /// The congruence (S_r, S_c) at T = Π₁.
     sr: &'a Matrix,
@@ -1034,7 +1035,7 @@ fn lyapunov_check(i: &Inputs) -> Check {
             // solved entry at the point.
             let (Some(r), Some(dr), Some(round)) = (
                 congruent2(i.sr, i.m, i.sc),
-                congruent2(&abs(i.sr), i.err, &abs(i.sc)),
+                congruent2(&abs(i.sr), &abs(i.err), &abs(i.sc)),
                 congruent2(&abs(i.sr), &abs(i.m), &abs(i.sc)),
             ) else {
                 return failed(
@@ -1048,7 +1049,7 @@ fn lyapunov_check(i: &Inputs) -> Check {
                 .data
                 .iter()
                 .zip(&round.data)
-                .map(|(d, m)| dim * (d + UNIT_ROUNDOFF * m))
+                .map(|(d, m)| d.abs() + dim * UNIT_ROUNDOFF * m)
                 .collect();
             let recovery = relative_residual(&recovery, &i.terms.data);
             let solved = relative_residual(&i.lmi.data, &i.terms.data);
@@ -1082,8 +1083,13 @@ fn lyapunov_check(i: &Inputs) -> Check {
             };
             match normalised_margin(c.relation, i.m) {
                 Ok(value) => {
+                    // Weyl: the eigenvalues move by at most the 2-norm of the change.
                     let scale = i.m.max_abs().max(f64::MIN_POSITIVE);
-                    let tol = dim * (i.err.max_abs() + UNIT_ROUNDOFF * scale) / scale;
+                    let moved = systems::singular_values(i.err)
+                        .ok()
+                        .and_then(|s| s.first().copied())
+                        .unwrap_or(f64::INFINITY);
+                    let tol = (moved + dim * UNIT_ROUNDOFF * scale) / scale;
                     let verdict = lmi_verdict(value, tol);
                     let note = match verdict {
                         Verdict::Marginal => {
@@ -1387,7 +1393,7 @@ pub fn recover_and_check(
         let err = match pert.get(&c.name) {
             Some(Some(mp)) => mp
                 .sub(m)
-                .map(|d| abs(&d).scale(wmax / PROBE))
+                .map(|d| d.scale(wmax / PROBE))
                 .unwrap_or_else(|_| Matrix {
                     rows: m.rows,
                     cols: m.cols,
@@ -1645,8 +1651,9 @@ mod tests {
     }
 
     /// Through `lyapunov_check`: a 2x2 LMI whose normalised margin (1e-9) lies within a
-    /// recovery error of 1e-3 per entry (tolerance 2·(1e-3 + u) > cap) cannot be
-    /// confirmed, and the controller is then not verified.
+    /// recovery error of 1e-3 per entry (by hand: ‖[1, 1; 1, 1]·1e-3‖₂ = 2e-3, so the
+    /// tolerance is 2e-3 + 2u > cap) cannot be confirmed, and the controller is then
+    /// not verified.
     #[test]
     fn unconfirmable_check_makes_the_controller_unverified() {
         let c = lmi_dsl::compile("t.lmi", "var x: scalar; lmi c: [x, 0; 0, 1] > 0;", &[]);
@@ -1666,7 +1673,10 @@ mod tests {
             terms: &terms,
         });
         assert_eq!(check.verdict, Verdict::CannotConfirm, "{check:?}");
-        assert!((check.bound - 2.0 * (1e-3 + UNIT_ROUNDOFF)).abs() < 1e-15);
+        assert!(
+            (check.bound - 2.0 * (1e-3 + UNIT_ROUNDOFF)).abs() < 1e-15,
+            "{check:?}"
+        );
         assert!(!check.holds);
         let report = ControllerReport {
             synths: Vec::new(),
