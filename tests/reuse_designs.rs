@@ -128,8 +128,8 @@ enum Fail {
     Unstable,
     /// The independent closed-loop norm is above the bound or could not be computed.
     Norm,
-    /// Another check in original coordinates fails (the original bilinear inequalities
-    /// with the recovered Lyapunov matrix).
+    /// Another check in original coordinates fails or cannot be confirmed (the original
+    /// bilinear inequalities with the recovered Lyapunov matrix; issue 13).
     OtherCheck,
     /// The centred objective is outside the centring allowance.
     Centred,
@@ -147,7 +147,7 @@ struct Hard {
 }
 
 use Design::{H2, Hinf};
-use Fail::{Norm, Optimum, Recovery, Unstable, Unverified};
+use Fail::{Norm, Optimum, OtherCheck, Recovery, Unstable, Unverified};
 
 // The causes cite figures from the solve reports. "Residual term" is Σ|rₖxₖ| of the
 // optimality check in original units (`lmi_solver::verify::check_optimality`), i.e. by
@@ -163,58 +163,68 @@ const HARD: &[Hard] = &[
         plant: "slicot_sb10fd_example",
         design: Hinf,
         rel: 1.9e-5,
-        fails: &[Optimum],
+        fails: &[Optimum, OtherCheck],
         cause: "verified (unscaled pass; the data and solution passes end Solved but do not \
                 verify), but Clarabel stops 1.89e-5 above γ* with cond(I-PQ) 2.5e10, |x| <= 1.2e3 \
                 and residual term 9.8e-4 (9.6e-5 of γ). A better point exists: SB10AD's controller \
                 reaches 10.184261 (README). Other margins (1e-5 to 1e-12) give 3.6e-7 to 2.0e-5 \
                 with no trend, so the margin is not the cause. Centring is not adopted (its solve \
-                ends with t = -4.2e-5 < 0).",
+                ends with t = -4.2e-5 < 0). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n10",
         design: Hinf,
         rel: 4.5e-5,
-        fails: &[Optimum],
+        fails: &[Optimum, OtherCheck],
         cause: "verified (solution pass), but 4.46e-5 above γ*: cond(I-PQ) 1.8e12, |x| <= 3.7e3, \
                 residual term 1.0e-3 (4.2e-5 of γ), so the solver's dual point does not pin γ \
                 closer. SB10AD's controller reaches 23.781919 (README). Margins 1e-5 to 1e-12 give \
                 2.5e-5 to 1.3e-4, gap tolerances 1e-10 the same 4.45e-5. Centring is not adopted \
-                (t = -8.3e-5).",
+                (t = -8.3e-5). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_general_d11_n4",
         design: Hinf,
         rel: 3.6e-5,
-        fails: &[Optimum],
+        fails: &[Optimum, OtherCheck],
         cause: "verified (data pass, optimality evidence 8.7e-6 relative, below its 1e-5 \
                 tolerance), yet 3.57e-5 above γ*: cond(I-PQ) 1.2e12, |x| <= 3.6e3. SB10AD's \
                 controller reaches 11.779141 (README), 1.3e-7 above γ*. Margins 1e-5 to 1e-10 give \
                 1.9e-5 to 5.9e-5, gap tolerances 1e-10 give 2.0e-5. Centring is not adopted \
-                (AlmostSolved, t = -4.8e-6).",
+                (AlmostSolved, t = -4.8e-6). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     // H∞: no attempt verifies (the strict LMI is slightly violated at the point).
     Hard {
         plant: "skogestad_mixsens_ex2_17",
         design: Hinf,
         rel: 3.8e-5,
-        fails: &[Optimum, Unverified],
+        fails: &[Optimum, Unverified, OtherCheck],
         cause: "γ* is where X∞ blows up (README: λmax(X∞) 8.7e6 at γ*(1+1e-6)), so the LMI \
                 variables reach |x| = 1.0e9 and the scaled `perf` entries 1.4e11. The data and \
                 solution passes stall (AlmostSolved), relaxed the solution pass and unscaled the \
                 plain one end Solved; none verifies. At the best point `perf` has λ = -9.1e-8 \
                 against margin 1e-7. γ is 3.76e-5 high, residual term 3.8e-4. The recovered \
-                controller still checks (closed loop 0.859802 < 0.859810).",
+                controller still checks (closed loop 0.859802 < 0.859810). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n4",
         design: Hinf,
         rel: 3.1e-6,
-        fails: &[Unverified, Norm],
+        fails: &[Unverified, Norm, OtherCheck],
         cause: "γ is within 3.1e-6, but no pass verifies: `perf` λ = -1.35e-7 against margin 1e-7 \
                 (entries 1.5e4, |x| <= 1.7e4, cond(I-PQ) 3.6e12). Consistently, the recovered \
                 closed loop's norm 1654.4687 exceeds γ = 1654.4673 by 8.2e-7. The plant has γ* = \
-                1654 from strongly unstable, weakly controllable modes (README).",
+                1654 from strongly unstable, weakly controllable modes (README). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n8",
@@ -231,52 +241,62 @@ const HARD: &[Hard] = &[
         plant: "rand_dgkf_n15",
         design: Hinf,
         rel: 9.0e-4,
-        fails: &[Optimum, Unverified, Unstable, Norm],
+        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
         cause: "every pass stalls (AlmostSolved; only the relaxed unscaled pass ends Solved): \
                 `lyap` λ = -5.8e-7 (the coupling [Q, I; I, P] > 0 is lost), residual term 9.0e-2, \
                 γ 8.9e-4 high. The recovered closed loop is unstable (abscissa 1.2e5). γ* = 150 \
-                from weakly reachable unstable modes (README: the LQR bound alone is large).",
+                from weakly reachable unstable modes (README: the LQR bound alone is large). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n20",
         design: Hinf,
         rel: 6.4e-5,
-        fails: &[Optimum, Unverified],
+        fails: &[Optimum, Unverified, OtherCheck],
         cause: "n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
                 none verifies (`perf` λ = -5.2e-7 against margin 1e-7, entries 2.5e3, cond(I-PQ) \
                 5.2e11). γ is 6.32e-5 high, residual term 3.6e-4. The recovered controller checks \
-                (closed loop 7.692219 < 7.692539).",
+                (closed loop 7.692219 < 7.692539). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     // H2: failures of the solve.
     Hard {
         plant: "rand_dgkf_n4",
         design: H2,
         rel: 0.38,
-        fails: &[Optimum, Unverified, Unstable, Norm],
+        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
         cause: "every pass fails (NumericalError, InsufficientProgress, also relaxed). The point \
                 is far from feasible: `lyap` λ = -3.1e-2, `gram` λ = -8.1e-2, |x| up to 1.2e6; its \
                 tr(Z) is 37 % below H2*^2 = 6.0e6. The closed loop is unstable (abscissa 0.94). \
-                H2* = 2454 for a badly scaled plant (README).",
+                H2* = 2454 for a badly scaled plant (README). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n8",
         design: H2,
         rel: 1.1e-2,
-        fails: &[Optimum],
+        fails: &[Optimum, OtherCheck],
         cause: "every pass ends NumericalError (also relaxed); at the best point `lyap` λ = \
                 -3.6e-6 and `gram` λ = -2.2e-6, residual term 1.2e3, sqrt(tr Z) 1.06e-2 above H2*. \
                 Centring from that unverified point returns a verified design (cond(I-PQ) 2.6e5) \
                 whose controller is stable with H2 norm 135.392, 4.3e-4 above H2*, below its \
-                bound 136.767: the design is good, the optimum is not pinned.",
+                bound 136.767: the design is good, the optimum is not pinned. Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     Hard {
         plant: "rand_dgkf_n15",
         design: H2,
         rel: 0.50,
-        fails: &[Optimum, Unverified, Unstable, Norm],
+        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
         cause: "every pass ends NumericalError (also relaxed). The point is infeasible (`lyap` λ = \
                 -3.3e-3, `gram` λ = -3.9e-3, |x| up to 6.9e4) with sqrt(tr Z) half of H2*. The \
-                closed loop is unstable (abscissa 3.1).",
+                closed loop is unstable (abscissa 3.1). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
     },
     // H2: γ within tolerance and the controller checks, but the optimum does not verify.
     Hard {
@@ -302,10 +322,86 @@ const HARD: &[Hard] = &[
         plant: "rand_dgkf_n20",
         design: H2,
         rel: 9.4e-6,
-        fails: &[Unverified],
+        fails: &[Unverified, OtherCheck],
         cause: "n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
                 none verifies (`gram` λ = -1.7e-7 against margin 1e-7, entries 1.2e3); the centred re-solve does not verify either. sqrt(tr Z) is 9.31e-6 high and the controller checks (7.210429 <= \
-                7.210492).",
+                7.210492). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
+                cannot be confirmed: its margin is at rounding level and its tolerance, from \
+                u cond(I-PQ), is above the 1e-6 cap.",
+    },
+    // H∞: the optimum verifies and the closed-loop checks (stability, the certified
+    // H∞ norm) pass, but the bounded real lemma with the recovered P~ cannot be confirmed
+    // in original coordinates (issue 13): at the optimum its margin there is at rounding
+    // level, and cond(I-PQ) makes the recovery tolerance exceed the 1e-6 cap.
+    Hard {
+        plant: "wie_bernstein_two_mass",
+        design: Hinf,
+        rel: 4.8e-7,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 1.5e8: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "dc_motor_position",
+        design: Hinf,
+        rel: 1.9e-6,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 1.0e10: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "cart_pendulum_upright",
+        design: Hinf,
+        rel: 1.7e-6,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 1.2e10: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "rand_dgkf_n5",
+        design: Hinf,
+        rel: 4.1e-7,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 1.1e9: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "rand_dgkf_n6",
+        design: Hinf,
+        rel: 4.9e-7,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 4.9e10: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "rand_general_d11zero_n3",
+        design: Hinf,
+        rel: 1.1e-6,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 4.9e9: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
+    },
+    Hard {
+        plant: "rand_general_d11zero_n5",
+        design: Hinf,
+        rel: 9.1e-7,
+        fails: &[OtherCheck],
+        cause: "verified, optimum within 1e-5 and the certified closed-loop H-infinity norm \
+                below g, but cond(I-PQ) 1.4e10: the recovered controller may have lost that many \
+                digits, so the BMI `perf` with the recovered P~ (margin ~1e-13 relative) cannot \
+                be confirmed: its tolerance from u cond(I-PQ) is above the 1e-6 cap.",
     },
 ];
 
@@ -398,7 +494,7 @@ fn measure(design: Design, name: &str, v: &Value, reference: f64) -> Measured {
             fails.push(Fail::Norm);
         }
         let other = c.checks.iter().any(|k| {
-            !k.holds
+            !k.verdict.acceptable()
                 && !k.what.starts_with("closed-loop stability")
                 && k.what != design.norm_check()
         });
