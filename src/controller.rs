@@ -879,6 +879,9 @@ fn scale_factors(
         .collect()
 }
 
+/// Which synth's T each row (or column) belongs to.
+type Owners = Vec<Option<usize>>;
+
 /// Rows (or columns) that scale by 2 under T_k: they must come in whole blocks of the
 /// size of T_k, and no row may belong to two synths' T.
 fn claim(owner: &mut [Option<usize>], factors: &[f64], k: usize, size: usize) -> bool {
@@ -937,8 +940,7 @@ fn congruence(
     const LIMIT: usize = 64;
     let sizes: Vec<(usize, usize)> = probes.iter().map(|p| (p.0, p.1)).collect();
     // Every combination of the candidates of each synth (at most LIMIT).
-    let mut combos: Vec<(Vec<Option<usize>>, Vec<Option<usize>>)> =
-        vec![(vec![None; m1.rows], vec![None; m1.cols])];
+    let mut combos: Vec<(Owners, Owners)> = vec![(vec![None; m1.rows], vec![None; m1.cols])];
     for (k, size, m2) in probes {
         let cands = scale_factors(m1, m2, symmetric, LIMIT);
         let mut next = Vec::new();
