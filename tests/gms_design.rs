@@ -1,4 +1,5 @@
-//! The reference design `specs/gms_servo.lmi` end to end: solve it through
+//! A feasible variant of the reference design `specs/gms_servo.lmi` (r = 2000: the
+//! paper's data are infeasible, docs/gms/infeasibility.md) end to end: solve it through
 //! `lmi::pipeline::solve_text`, check the recovered controller in original coordinates
 //! (independently of the tool's own checks where that is cheap: the closed-loop matrix
 //! is rebuilt here from (Ac, Bc, Cc, Dc) and the plant, and its pole region is tested on
@@ -139,26 +140,30 @@ fn routh_and_schur_helpers_agree_with_hand_cases() {
     assert!(!poles_in_disk(&b, 3.0));
 }
 
+/// A feasible variant of the reference design: the paper's data are infeasible
+/// (docs/gms/infeasibility.md); the necessary condition there excludes r <= 296.2 and
+/// nothing above, and r = 2000 solves and verifies.
+const FEASIBLE_R: &str = "2000";
+
 #[test]
-fn reference_design_is_verified_and_tracks_on_the_nonlinear_plant() {
+fn feasible_variant_is_verified_and_tracks_on_the_nonlinear_plant() {
     let t0 = std::time::Instant::now();
-    let run = solve(SPEC, &[], &[]);
+    let run = solve(SPEC, &[set("r", FEASIBLE_R)], &[]);
 
     // 1. The solve and the controller checks.
     assert!(run.outcome.verified(), "{SPEC}: solution not verified");
-    // In original coordinates only the SPR equality (26)-(27) is not confirmed: at this
-    // point it is off by O(1) of its terms (the spec is infeasible,
-    // /work/shared/truth/README.md) and the recovery error is above the 1e-6 cap, so
-    // the controller is not verified and the exit code is 4 (issue 13; this used to
-    // pass with the vacuous tolerance 1e-7 cond(I - PQ)).
-    let bad: Vec<&str> = run
+    // In original coordinates no check FAILS; the ones that are not accepted are those
+    // whose tolerance (the recovery error, cond(I - PQ) ~ 1e9 here) is above the 1e-6
+    // cap: "cannot be confirmed", so the controller is not verified and the exit code
+    // is 4 (issue 13: this used to pass with the vacuous tolerance 1e-7 cond(I - PQ)).
+    let failing: Vec<&str> = run
         .controllers
         .checks
         .iter()
-        .filter(|c| !c.verdict.acceptable())
+        .filter(|c| c.verdict == lmi::controller::Verdict::Fails)
         .map(|c| c.constraint.as_str())
         .collect();
-    assert_eq!(bad, ["spr2627"], "{:?}", run.controllers.checks);
+    assert!(failing.is_empty(), "{failing:?}");
     assert!(!run.controllers.verified());
     assert_eq!(run.exit_code(), 4);
     assert!(run.controllers.not_expressible.is_empty());
@@ -171,8 +176,8 @@ fn reference_design_is_verified_and_tracks_on_the_nonlinear_plant() {
     let (m, b, ks) = (scalar(&run, "m"), scalar(&run, "b"), scalar(&run, "ks"));
     assert_eq!(
         (r, r_o, zeta_o),
-        (10.0, 20.0, 10.0),
-        "the spec's Section 5 data"
+        (2000.0, 20.0, 10.0),
+        "the spec's Section 5 data with r = 2000"
     );
 
     let mut outfb = None;

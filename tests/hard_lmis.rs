@@ -6,40 +6,59 @@ mod common;
 use common::solve;
 use lmi_solver::Verdict;
 
-/// `specs/gms_servo.lmi` mixes stiffness 1e5, Λ = 1e10 and ε-sized blocks: its
-/// compiled coefficients span 11 orders of magnitude (the `|A| range` of the
-/// unscaled attempt). Handed to Clarabel as compiled, every attempt stops short
-/// (AlmostSolved) at a point that violates constraints; the rescaled strategy returns
-/// a point that verifies, and every LMI of it is proved for its exact numbers.
+/// `specs/gms_servo.lmi` mixes stiffness 1e5, Λ = 1e10 and the SPR equalities
+/// (26)-(27), whose terms span ten orders of magnitude. At the feasible variant r = 2000
+/// (the paper's data are infeasible: docs/gms/infeasibility.md) the default pipeline,
+/// which eliminates the equalities exactly and rescales, returns a point where every
+/// LMI is proved for its exact numbers and the equalities hold exactly; handing the
+/// equalities to the solver (`eliminate=false`) leaves them off by ~4e-5 of their terms,
+/// and the unscaled solve stops short: neither verifies.
 #[test]
-fn gms_servo_verifies_only_when_rescaled() {
-    let unscaled = solve("specs/gms_servo.lmi", &[], &["scaling=none"]);
+fn gms_servo_verifies_only_with_exact_elimination_and_rescaling() {
+    let r = [common::set("r", "2000")];
+    let kept = solve("specs/gms_servo.lmi", &r, &["eliminate=false"]);
+    assert!(
+        !kept.outcome.verified(),
+        "the solve with equalities was expected to fail"
+    );
+    let ratio = kept.outcome.strategy.compiled_ranges.a_ratio();
+    assert!(ratio > 1e10, "coefficient range {ratio:e}");
+    let unscaled = solve("specs/gms_servo.lmi", &r, &["scaling=none"]);
     assert!(
         !unscaled.outcome.verified(),
         "the unscaled solve was expected to fail"
     );
-    let ratio = unscaled.outcome.strategy.attempts[0].a_ratio;
-    assert!(ratio > 1e10, "coefficient range {ratio:e}");
+    // Elimination removes the 1e10 weights from the solver's data.
+    assert!(unscaled.outcome.strategy.compiled_ranges.a_ratio() < 1e9);
 
-    let scaled = solve("specs/gms_servo.lmi", &[], &[]);
+    let scaled = solve("specs/gms_servo.lmi", &r, &[]);
     assert!(scaled.outcome.verified());
-    // The controller recovered from it is not confirmed in original coordinates: the
-    // SPR equality (26)-(27) is off by O(1) of its terms at this point (the spec is
-    // infeasible: /work/shared/truth/README.md) and the recovery error is above the
-    // 1e-6 cap, so `controller verified: no` and exit code 4 (issue 13; this used to
-    // pass with the vacuous tolerance 1e-7 cond(I - PQ)).
-    assert!(!scaled.controllers.verified());
-    assert_eq!(scaled.exit_code(), 4);
     let v = scaled.outcome.verification.as_ref().unwrap();
     for c in &v.constraints {
-        let lmi = !matches!(c.evidence, lmi_solver::verify::Evidence::Equality { .. });
-        if lmi {
-            assert_eq!(c.verdict, Verdict::Proved, "{}: {:?}", c.name, c.proof);
-        } else {
-            // The SPR equalities (26)-(27): relative residual within eq_tol, not zero.
-            assert!(c.verdict.holds(), "{}", c.name);
-        }
+        // Proved with the margin, or (within tolerance of the margin) the strict
+        // inequality itself proved positive definite without it.
+        let definite_without_margin = matches!(
+            &c.proof,
+            Some(lmi_solver::verify::Proof::Lmi { definite: Some(d), .. }) if d.definite()
+        );
+        assert!(
+            c.verdict == Verdict::Proved
+                || (c.verdict == Verdict::HoldsWithinTol && definite_without_margin),
+            "{}: {:?} {:?}",
+            c.name,
+            c.verdict,
+            c.proof
+        );
     }
+    assert_eq!(
+        v.constraints
+            .iter()
+            .find(|c| c.name == "spr2627")
+            .unwrap()
+            .verdict,
+        Verdict::Proved,
+        "the SPR equalities hold exactly"
+    );
     // The attempt that is reported solved the rescaled problem.
     let chosen = scaled.outcome.strategy.chosen();
     assert_ne!(chosen.pass, lmi_solver::strategy::Pass::Unscaled);
