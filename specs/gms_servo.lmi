@@ -24,7 +24,7 @@
 //
 // Data: Section 5 (N = 1, m = 1, b = 0.4, gamma = 1e5, delta = sqrt(1e5), ks = 5,
 // r = 10, r_o = 20, zeta_o = 10, Lambda = 1e10); alpha = (1, 1, 1) (not printed).
-// `eps` is only used by the literal spec. Expected result: see README.
+// INFEASIBLE here and for any r <= 296.2 (docs/gms/infeasibility.md); r = 2000 verifies.
 
 param N = 1;
 param m = 1;
