@@ -3,7 +3,8 @@
 //!
 //! Monotonicity is assumed and checked at the ends (they must have different verdicts);
 //! every probe recompiles the spec with `--set NAME=value` and solves it. "Feasible"
-//! means solved and verified, "infeasible" a solver infeasibility certificate; any other
+//! means solved and verified, "infeasible" an infeasibility proved by an exactly checked
+//! certificate (`Outcome::infeasible_proved`); any other
 //! outcome at a probe stops the bisection with that outcome reported, because guessing a
 //! side would make the bracket a lie. On the infeasible side of the final bracket the
 //! conflicting constraints are named (see `explain`). Quasi-convex objectives (a
@@ -79,22 +80,20 @@ fn probe(
     match pipeline::solve_text(name, text, &ps, options) {
         Ok(run) => {
             let class = run.outcome.status().class();
-            let certified_infeasible = class == StatusClass::Infeasible
-                && run
-                    .outcome
-                    .certificate_check
-                    .as_ref()
-                    .is_some_and(|c| c.valid);
+            let certified_infeasible = run.outcome.infeasible_proved();
             let side = match (class, boundary) {
                 (StatusClass::Solved, _) if run.exit_code() == 0 => Some(Side::Feasible),
-                (StatusClass::Infeasible, Boundary::Certified) => Some(Side::Infeasible),
+                (StatusClass::Infeasible, Boundary::Certified) if certified_infeasible => {
+                    Some(Side::Infeasible)
+                }
                 (_, Boundary::Verified) => Some(Side::Infeasible),
                 _ => None,
             };
             let status = if run.exit_code() != 0 && class == StatusClass::Solved {
                 "solved but not verified".to_string()
             } else {
-                class.as_str().to_string()
+                // "infeasible" only when proved; otherwise what the certificate shows.
+                lmi_solver::report::status_word(&run.outcome).to_string()
             };
             Ok(Probe {
                 value,

@@ -6,7 +6,10 @@
 //!
 //! Input: the IR and solver settings. Output: [`Conflict`]. Each test is a feasibility
 //! problem (no objective) on a subset; "feasible" is trusted only when the solution
-//! verifies, "infeasible" only when the solver's certificate checks out, and a subset reported feasible whose point fails verification is recorded
+//! verifies, "infeasible" only when infeasibility is proved by an exactly checked
+//! certificate (`Outcome::infeasible_proved`; a certificate that only bounds a radius
+//! or holds only with the strict margins is "unknown"), and a subset reported feasible
+//! whose point fails verification is recorded
 //! as an inconsistency of the solver's verdicts.
 
 use lmi_dsl::ir::LmiProblem;
@@ -55,11 +58,9 @@ fn test(p: &LmiProblem, keep: &[bool], settings: &SolverSettings, solves: &mut u
     let q = subset(p, keep);
     match lmi_solver::run(&q, settings) {
         Ok(o) => match o.status().class() {
-            // "Infeasible" is trusted when the certificate checks out (see
-            // `lmi_solver::verify::check_certificate`).
-            StatusClass::Infeasible if o.certificate_check.as_ref().is_some_and(|c| c.valid) => {
-                Verdict::Infeasible
-            }
+            // "Infeasible" is trusted only when proved (see
+            // `lmi_solver::certificate::certify`).
+            StatusClass::Infeasible if o.infeasible_proved() => Verdict::Infeasible,
             StatusClass::Solved if o.verified() => Verdict::Feasible,
             _ => Verdict::Unknown,
         },

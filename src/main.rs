@@ -295,8 +295,8 @@ fn cmd_solve(a: &SolveArgs) -> ExitCode {
     };
     show_diagnostics(&run.compilation, &a.spec);
     let problem = run.compilation.problem.as_ref().expect("solved");
-    let conflict = (run.outcome.status().class() == lmi_solver::solve::StatusClass::Infeasible
-        && !a.no_explain)
+    // Conflicts are searched only for a proved infeasibility.
+    let conflict = (run.outcome.infeasible_proved() && !a.no_explain)
         .then(|| lmi::explain::conflict(problem, &run.settings));
     // With `--json -` stdout carries the JSON alone; the readable report goes to stderr.
     let json_on_stdout = a.json.as_deref() == Some("-");

@@ -16,6 +16,7 @@
 #[cfg(not(feature = "openblas"))]
 pub mod lapack;
 
+pub mod certificate;
 pub mod compile;
 pub mod conic;
 pub mod export;
@@ -65,8 +66,9 @@ pub struct Outcome {
     pub solution: Option<Solution>,
     /// The check of `solution` against the original constraints.
     pub verification: Option<Verification>,
-    /// The check of the solver's infeasibility/unboundedness certificate, if any.
-    pub certificate_check: Option<verify::CertificateCheck>,
+    /// The check of the solver's infeasibility/unboundedness certificate, if any: the
+    /// exact one of [`certificate::certify`] (the strategy's screening is replaced).
+    pub certificate_check: Option<certificate::CertificateCheck>,
     /// The scaling passes, fallbacks and centring that produced `raw`.
     pub strategy: strategy::Strategy,
     pub timings: Timings,
@@ -80,6 +82,14 @@ impl Outcome {
     /// True when the solver says solved and the verification agrees.
     pub fn verified(&self) -> bool {
         self.verification.as_ref().is_some_and(|v| v.verified)
+    }
+
+    /// True when infeasibility is proved: the solver says infeasible and its certificate
+    /// was checked exactly ([`certificate::Claim::Infeasible`]). The only outcome that
+    /// may be trusted as "infeasible" (exit code 3, conflicts, bisection ends).
+    pub fn infeasible_proved(&self) -> bool {
+        self.status().class() == solve::StatusClass::Infeasible
+            && self.certificate_check.as_ref().is_some_and(|c| c.valid)
     }
 }
 
@@ -114,10 +124,15 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
         raw,
         solution,
         verification,
-        certificate_check,
+        certificate_check: _screened,
         strategy,
-        times: [solve_s, retrieve_s, verify_s],
+        times: [solve_s, retrieve_s, mut verify_s],
     } = chosen;
+    // The strategy screened the certificates of its attempts in floating point; what
+    // is reported is the exact check of the chosen one (it needs the IR).
+    let t = Instant::now();
+    let certificate_check = certificate::certify(problem, &compiled, &raw);
+    verify_s += t.elapsed().as_secs_f64();
 
     Ok(Outcome {
         compiled,

@@ -9,7 +9,12 @@
 //! {
 //!   "format": "lmi-report/1",
 //!   "file": string,
-//!   "status": "solved" | "infeasible" | "unbounded" | "failed",
+//!   "status": "solved" | "infeasible" | "unbounded" | "failed"
+//!           | "infeasible_with_margin" | "no_point_within" | "infeasible_unproven",
+//!                                // "infeasible" only when an exactly checked
+//!                                // certificate proves it; the solver's other
+//!                                // "infeasible" answers say what the certificate
+//!                                // does show (see status_word, certificate::Claim)
 //!   "verified": bool,            // solved and every original constraint holds (at
 //!                                // least within tolerance) and the objective agrees
 //!   "objective": number | null,  // user sense, incl. constant; null: no objective
@@ -46,9 +51,13 @@
 //!                                // both in the user's sense (sign and constant applied)
 //!               "certificate": null | { "kind": "primal_infeasible" | "dual_infeasible",
 //!                                       "value": number,   // b'z resp. q'x as returned
-//!                                       "verified": bool,  // see verify::CertificateCheck
+//!                                       "verified": bool,  // infeasibility proved exactly
+//!                                       "claim": "infeasible" | "infeasible_with_margin"
+//!                                              | "no_point_within" | "unbounded_ray"
+//!                                              | "none",   // see certificate::Claim
 //!                                       "radius": number | null, // no feasible x with
-//!                                                          // |x|_inf < radius
+//!                                                // |x|_inf < radius (rigorous); null
+//!                                                // for an exact certificate (infinite)
 //!                                       "needs_margin": bool } },
 //!   "timings": { "compile_s", "solve_s", "retrieve_s", "verify_s": number },
 //!                                // summed over all solver attempts
@@ -57,7 +66,9 @@
 //!                                 "relaxed": bool,   // gap tolerances x100
 //!                                 "status_raw": string, "iterations": int,
 //!                                 "solve_time_s": number, "verified": bool,
-//!                                 "certificate_valid": bool | null,
+//!                                 "certificate_valid": bool | null, // the
+//!                                     // strategy's f64 screening (radius >= 1e6,
+//!                                     // ray within tolerance), not the proof
 //!                                 "optimality_gap": number | null, // see
 //!                                     // verify::check_optimality (original units)
 //!                                 "a_ratio": number } ],  // max|A|/min|A| seen
@@ -69,8 +80,12 @@
 //!   "notes": [string]
 //! }
 //! ```
-//! Exit codes ([`exit_code`]): `0` solved and verified; `3` infeasible; `4` solved
-//! but not verified, unbounded, or a solver failure (`1` input errors and `2` usage
+//! Exit codes ([`exit_code`]): `0` solved and verified; `3` infeasible, proved by an
+//! exactly checked certificate; `4` everything else: solved but not verified,
+//! unbounded, a solver failure, and an "infeasible" from the solver whose certificate
+//! only shows a bound (`no_point_within`), infeasibility with the strict margins only
+//! (`infeasible_with_margin`: the strict problem the spec states is not decided), or
+//! nothing (`1` input errors and `2` usage
 //! errors belong to the CLI).
 
 use std::collections::BTreeMap;
@@ -80,6 +95,7 @@ use lmi_dsl::ir::{DenseMatrix, LmiProblem, Relation, Sense};
 use serde::Serialize;
 
 use crate::Outcome;
+use crate::certificate::Claim;
 use crate::solve::{Certificate, StatusClass};
 use crate::text::fmt_num;
 use crate::verify::{ConstraintCheck, Evidence};
@@ -87,12 +103,30 @@ use crate::verify::{ConstraintCheck, Evidence};
 /// Version tag of the JSON report.
 pub const REPORT_FORMAT: &str = "lmi-report/1";
 
-/// The process exit code for an outcome (see the module docs).
+/// The process exit code for an outcome (see the module docs): `3` only for an
+/// infeasibility proved by an exactly checked certificate ([`Outcome::infeasible_proved`]).
 pub fn exit_code(outcome: &Outcome) -> i32 {
     match outcome.status().class() {
         StatusClass::Solved if outcome.verified() => 0,
-        StatusClass::Infeasible => 3,
+        StatusClass::Infeasible if outcome.infeasible_proved() => 3,
         _ => 4,
+    }
+}
+
+/// The status word of the reports (`status` in JSON, `status:` in text): the solver's
+/// class, except that a solver's "infeasible" is `infeasible` only with an exactly
+/// checked certificate; otherwise it says what the certificate does show
+/// (`infeasible_with_margin`, `no_point_within`, `infeasible_unproven`; see
+/// [`crate::certificate::Claim`]).
+pub fn status_word(outcome: &Outcome) -> &'static str {
+    match outcome.status().class() {
+        StatusClass::Infeasible => match outcome.certificate_check.as_ref().map(|c| c.claim) {
+            Some(Claim::Infeasible) => "infeasible",
+            Some(Claim::InfeasibleWithMargin) => "infeasible_with_margin",
+            Some(Claim::NoPointWithin) => "no_point_within",
+            _ => "infeasible_unproven",
+        },
+        c => c.as_str(),
     }
 }
 
@@ -249,12 +283,11 @@ fn ms(s: f64) -> String {
 pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
     let mut out = String::new();
     let raw = &outcome.raw;
-    let class = raw.status.class();
     let _ = writeln!(out, "file: {}", problem.file);
     let _ = writeln!(
         out,
         "status: {} (solver status {}, {} iterations, {})",
-        class.as_str(),
+        status_word(outcome),
         raw.status.raw_name(),
         raw.iterations,
         ms(raw.solve_time_s)
@@ -327,14 +360,29 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                 fmt_num(b_dot_z)
             );
             if let Some(c) = &outcome.certificate_check {
+                let claim = match c.claim {
+                    Claim::Infeasible => "valid: infeasibility proved (exact certificate)".to_string(),
+                    Claim::InfeasibleWithMargin => "infeasible WITH THE MARGIN only: no point satisfies the strict LMIs with their margins (exact certificate); NOT proved infeasible".to_string(),
+                    Claim::NoPointWithin => format!(
+                        "NOT valid as a proof of infeasibility: no feasible point with |x|_inf < {} (rigorous bound), a feasible point may exist beyond",
+                        fmt_num(c.radius)
+                    ),
+                    Claim::Nothing | Claim::Ray => "NOT valid: it shows nothing".to_string(),
+                };
                 let _ = writeln!(
                     out,
-                    "  certificate check: {} (after projection onto the dual cone: b'z = {}, |A'z|_1 = {}; excludes every x with |x|_inf < {})",
-                    if c.valid { "valid" } else { "NOT valid" },
+                    "  certificate check: {claim} (after projection onto the dual cone, unscaled: b'z = {}, |A'z|_1 = {})",
                     fmt_num(c.value),
                     fmt_num(c.residual),
-                    fmt_num(c.radius)
                 );
+                if let Some(e) = &c.exact {
+                    let _ = writeln!(
+                        out,
+                        "  exact repair: {} ({} ms)",
+                        e.note,
+                        fmt_num((e.seconds * 1e3 * 1e3).round() / 1e3)
+                    );
+                }
                 if c.needs_margin {
                     let _ = writeln!(
                         out,
@@ -363,8 +411,12 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             if let Some(c) = &outcome.certificate_check {
                 let _ = writeln!(
                     out,
-                    "  ray check: {} (relative cone violation of -Ax: {})",
-                    if c.valid { "valid" } else { "NOT valid" },
+                    "  ray check: {} (relative cone violation of -Ax: {}); unboundedness is not certified without a verified feasible point",
+                    if c.claim == Claim::Ray {
+                        "within tolerance"
+                    } else {
+                        "NOT within tolerance"
+                    },
                     fmt_num(c.residual)
                 );
             }
@@ -523,6 +575,7 @@ struct JsonCertificate {
     kind: &'static str,
     value: Option<f64>,
     verified: bool,
+    claim: &'static str,
     radius: Option<f64>,
     needs_margin: bool,
 }
@@ -637,7 +690,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
     let report = JsonReport {
         format: REPORT_FORMAT,
         file: &problem.file,
-        status: raw.status.class().as_str(),
+        status: status_word(outcome),
         verified: outcome.verified(),
         objective: outcome
             .solution
@@ -673,6 +726,7 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
                     kind,
                     value: finite(value),
                     verified: chk.is_some_and(|c| c.valid),
+                    claim: chk.map_or(Claim::Nothing, |c| c.claim).as_str(),
                     radius: chk.and_then(|c| finite(c.radius)),
                     needs_margin: chk.is_some_and(|c| c.needs_margin),
                 }
