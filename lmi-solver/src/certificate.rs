@@ -343,6 +343,165 @@ pub fn certify(
     }
 }
 
+/// [`certify`] for a problem compiled with the exact elimination of its equalities
+/// ([`crate::eliminate`]). The exact check needs the compiled rows to match the IR
+/// entry by entry, which the rewritten rows (rational coefficients, rounded) do not; so
+/// the certificate is checked against the same problem compiled WITHOUT elimination,
+/// where every equality entry is a `Zero` row whose multiplier is free:
+/// - the solver's multipliers of the LMI rows are copied (the cones are the same
+///   rewritten constraints in the same order, with the same row formulas), the `Zero`
+///   rows start at `0`, and the exact repair cancels `Σwᵣãᵣ` on them first. This is
+///   sound: in the solver's unknowns `y` (with `x = x₀ + N y`) the certificate gives
+///   `Nᵀ Σ zᵣaᵣ ≈ 0`, i.e. `Σ zᵣaᵣ` lies in the row space of the equalities, which is
+///   what their free multipliers supply;
+/// - equalities that contradict each other were proved so during the elimination; the
+///   recorded combination is re-checked here exactly on the original rows.
+pub fn certify_compiled(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    raw: &RawSolution,
+    settings: &crate::solve::SolverSettings,
+) -> Option<CertificateCheck> {
+    let elim = &compiled.elimination;
+    if elim.is_identity() {
+        return certify(problem, compiled, raw);
+    }
+    if let Some(inc) = &elim.inconsistency {
+        raw.certificate?;
+        return Some(check_inconsistency(problem, compiled, inc));
+    }
+    let Certificate::PrimalInfeasible { .. } = raw.certificate? else {
+        return certify(problem, compiled, raw);
+    };
+    let kept_settings = crate::solve::SolverSettings {
+        eliminate: false,
+        ..settings.clone()
+    };
+    let Ok(kept) = crate::compile::compile(problem, &kept_settings) else {
+        return certify(problem, compiled, raw);
+    };
+    // Cone k of `compiled` is the cone of kept with the same rewritten constraint.
+    let mut z = vec![0.0; kept.conic.n_rows()];
+    for origin in &compiled.provenance.cones {
+        let Some(target) = kept
+            .provenance
+            .cones
+            .iter()
+            .find(|c| c.constraint == origin.constraint && c.cone == origin.cone)
+        else {
+            return certify(problem, compiled, raw);
+        };
+        z[target.rows.clone()].copy_from_slice(&raw.z[origin.rows.clone()]);
+    }
+    equality_multipliers(&kept, elim, &mut z);
+    Some(certify_primal(problem, &kept, &z))
+}
+
+/// Fills the multipliers of the `Zero` rows of `kept` (the equality entries) so that
+/// `Aᵀw` vanishes on the eliminated unknowns: with the LMI rows' multipliers given,
+/// `Σ_p λ_p A[row_p, var_q] = −(A_Lᵀ w_L)[var_q]` for every pivot `q`, a square system
+/// that is nonsingular (it is the pivot block the elimination reduced). The remaining
+/// columns then vanish as well, up to the solver's accuracy, because `Σ zᵣaᵣ` lies in
+/// the row space of the equalities; the exact repair takes it from there. Rows the
+/// elimination found dependent keep multiplier 0.
+fn equality_multipliers(kept: &Compiled, elim: &crate::eliminate::Elimination, z: &mut [f64]) {
+    let conic = &kept.conic;
+    let rows: Vec<usize> = elim
+        .pivots
+        .iter()
+        .filter_map(|p| {
+            let (ci, entry) = p.from;
+            kept.provenance.rows.iter().enumerate().find_map(|(r, ro)| {
+                let cone = &kept.provenance.cones[ro.cone];
+                (cone.constraint == ci && ro.entry == entry && matches!(cone.cone, Cone::Zero(_)))
+                    .then_some(r)
+            })
+        })
+        .collect();
+    if rows.len() != elim.pivots.len() {
+        return;
+    }
+    let n = rows.len();
+    let col: std::collections::BTreeMap<usize, usize> = elim
+        .pivots
+        .iter()
+        .enumerate()
+        .map(|(q, p)| (p.var, q))
+        .collect();
+    for &r in &rows {
+        z[r] = 0.0;
+    }
+    let atz = conic.at_times(z);
+    let rhs: Vec<f64> = elim.pivots.iter().map(|p| -atz[p.var]).collect();
+    let mut a = vec![0.0; n * n];
+    for (k, &r) in rows.iter().enumerate() {
+        for (c, v) in conic.row(r) {
+            if let Some(&q) = col.get(&c) {
+                a[q * n + k] = v;
+            }
+        }
+    }
+    if let Some(lambda) = solve_f64(a, rhs, n) {
+        for (k, &r) in rows.iter().enumerate() {
+            z[r] = lambda[k];
+        }
+    }
+}
+
+/// The exact check of equalities that the elimination found inconsistent: the recorded
+/// combination of the ORIGINAL constraints' entries must have no unknown left and a
+/// nonzero constant (recomputed here in rational arithmetic from the IR).
+fn check_inconsistency(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    inc: &crate::eliminate::Inconsistency,
+) -> CertificateCheck {
+    use num_rational::BigRational;
+    use num_traits::Zero as _;
+    let rat = crate::eliminate::rational;
+    let mut constant = BigRational::zero();
+    let mut coefs: std::collections::BTreeMap<usize, BigRational> = Default::default();
+    let mut ok = true;
+    for (ci, (i, j), m) in &inc.combination {
+        let der = &compiled.derived[*ci];
+        let (oi, oj) = der.entries.original_entry(*i, *j);
+        let Some(c) = problem.constraints.get(der.original) else {
+            ok = false;
+            break;
+        };
+        // Entries of a reduction equality are entries of the original LMI (a zero
+        // diagonal's row), which must vanish: the same linear form.
+        let e = c.matrix.get(oi, oj);
+        match rat(e.constant) {
+            Some(v) => constant += m * v,
+            None => ok = false,
+        }
+        for &(id, cf) in &e.terms {
+            match rat(cf) {
+                Some(v) => *coefs.entry(id).or_insert_with(BigRational::zero) += m * v,
+                None => ok = false,
+            }
+        }
+    }
+    // Terms of unknowns that the reduction pins to zero are dropped in its rows; they
+    // may remain here: only exact zeros count.
+    let valid = ok && coefs.values().all(|v| v.is_zero()) && !constant.is_zero();
+    CertificateCheck {
+        primal: true,
+        valid,
+        claim: if valid {
+            Claim::Infeasible
+        } else {
+            Claim::Nothing
+        },
+        radius: f64::INFINITY,
+        value: -1.0,
+        residual: 0.0,
+        needs_margin: false,
+        exact: None,
+    }
+}
+
 // ---------------------------------------------------------------------------
 // The exact data of the compiled rows.
 

@@ -132,7 +132,7 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
     // The strategy screened the certificates of its attempts in floating point; what
     // is reported is the exact check of the chosen one (it needs the IR).
     let t = Instant::now();
-    let certificate_check = certificate::certify(problem, &compiled, &raw);
+    let certificate_check = certificate::certify_compiled(problem, &compiled, &raw, settings);
     verify_s += t.elapsed().as_secs_f64();
 
     Ok(Outcome {
