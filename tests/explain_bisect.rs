@@ -50,12 +50,20 @@ fn bisection_finds_the_decay_rate() {
     )
     .unwrap();
     let (feas, infeas) = b.bracket.expect("a bracket");
-    assert!(b.stopped.is_none());
+    // Every infeasible end is proved by an exact certificate (issue 13). Close to the
+    // threshold the solver's certificates are too inaccurate to be repaired exactly
+    // (they show only a radius), and the bisection stops there with the bracket so
+    // far: it must still contain the threshold, with a proved infeasible end.
+    assert!(feas < 1.0 && infeas > 1.0, "bracket {feas}..{infeas}");
+    match &b.stopped {
+        None => assert!((infeas - feas).abs() <= 1e-5 * 1.0 + 1e-12),
+        Some(why) => assert!(why.contains("no_point_within"), "{why}"),
+    }
     assert!(
-        feas < 1.0 + 1e-5 && infeas > 1.0 - 1e-5,
-        "bracket {feas}..{infeas}"
+        b.probes
+            .iter()
+            .any(|p| p.value == infeas && p.certified_infeasible)
     );
-    assert!((infeas - feas).abs() <= 1e-5 * 1.0 + 1e-12);
     let c = b.conflict.expect("a conflict at the infeasible end");
     assert_eq!(c.names, vec!["pos", "decay"]);
 }

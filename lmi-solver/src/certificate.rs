@@ -53,7 +53,14 @@
 //! 2. A floating-point correction cancels `Σwᵣãᵣ`: a weighted least-squares step
 //!    (minimum `Σ(δᵣ/roomᵣ)²`) on the rows where `w` is comfortably inside its cone
 //!    (`Zero` rows; `Nonneg` rows with `wᵣ > 0`; every row of a block that is positive
-//!    definite, `room` = its smallest eigenvalue), followed by projection, a few times.
+//!    definite, `room` = its smallest eigenvalue), alternated with the projection until
+//!    a correction stays inside the cone.
+//!
+//!    Limitation: a certificate that must be singular (a block on a proper face of the
+//!    cone, e.g. the rank-one dual of a Lyapunov decay-rate LMI with one unstable mode)
+//!    is not repaired: the inward floor makes it definite, and the correction cannot
+//!    then stay in the cone. Such outcomes get the bound `R` only. Repairing them needs
+//!    the correction parametrised on the face (`W = V S Vᵀ`, exact in `S`).
 //! 3. The residual `r = Σwᵣãᵣ` of the rounded `w` is formed exactly and cancelled
 //!    exactly on a set of basic rows (chosen by complete pivoting in floating point):
 //!    the square system is solved by fraction-free (Bareiss) elimination, giving
@@ -102,11 +109,13 @@ pub const CERTIFICATE_MIN_RADIUS: f64 = 1e6;
 pub const RAY_TOL: f64 = 1e-6;
 
 /// Largest number of variables for the exact repair (steps 2–4 of the module docs).
-/// Measured with `cargo test --release -p lmi-solver certificate::tests::exact_cost
-/// -- --nocapture` (2-core machine): infeasible Lyapunov decay-rate LMIs with
-/// `n(n+1)/2` variables take about 0.4 ms for 3 variables, 4 ms for 15, 60 ms for 55
-/// and 0.9 s for 120 (the Bareiss elimination, `ρ³` products of numbers growing to
-/// `ρ·100` bits, dominates). Above, only the bound `R` is computed.
+/// Measured with `LMI_CERT_SIZES=2,5,8,10,12,15 cargo test -p lmi-solver --lib
+/// certificate::tests::exact_cost -- --nocapture` (2-core machine, test profile
+/// optimised): infeasible decay-rate LMIs with `n(n+1)/2` variables take 0.16 ms for 3
+/// variables, 5 ms for 15, 33 ms for 36, 84 ms for 55, 130 ms for 78 and 0.68 s for 120
+/// (the Bareiss elimination, `ρ³` products of numbers growing to `ρ·100` bits,
+/// dominates; data with a wider exponent range cost more). Above, only the bound `R`
+/// is computed.
 pub const EXACT_MAX_VARS: usize = 120;
 
 /// Largest number of compiled rows for the exact repair (the dense least-squares
@@ -115,6 +124,9 @@ pub const EXACT_MAX_ROWS: usize = 20_000;
 
 /// The inward floors `τ` of step 1, tried in turn.
 pub const FLOORS: [f64; 3] = [1e-12, 1e-9, 1e-6];
+
+/// Rounds of correction and projection in step 2.
+const ROUNDS: usize = 40;
 
 /// Unit roundoff of `f64`.
 const U: f64 = f64::EPSILON / 2.0;
@@ -605,9 +617,19 @@ fn support(data: &Data, w: &[f64]) -> Option<Vec<(usize, f64)>> {
     Some(out)
 }
 
-/// Complete pivoting on the dense `n x m` matrix `h` (row-major, destroyed): the pivot
-/// positions `(variable, support index)` in order, down to `1e-11` of the largest entry.
+/// Complete pivoting on the dense `n x m` matrix `h` (row-major, destroyed), each row
+/// scaled to largest entry 1: the pivot positions `(variable, support index)` in order,
+/// down to `1e-11`.
 fn pivots(mut h: Vec<f64>, n: usize, m: usize) -> Vec<(usize, usize)> {
+    // Each variable's row normalised to largest entry 1: a variable that only rows
+    // with little room can cancel still gets a pivot (the threshold is per variable).
+    for k in 0..n {
+        let row = &mut h[k * m..(k + 1) * m];
+        let big = row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        if big > 0.0 && big.is_finite() {
+            row.iter_mut().for_each(|v| *v /= big);
+        }
+    }
     let max0 = h.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let mut rows: Vec<usize> = (0..n).collect();
     let mut cols: Vec<usize> = (0..m).collect();
@@ -1231,24 +1253,34 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
             break;
         }
         repair.tries = t + 1;
-        // Step 2: correct and re-project, a few rounds, then a last correction.
+        // Step 2: alternate the correction with the projection until a correction
+        // keeps every supported row inside its cone (at most ROUNDS rounds).
         let mut sup = Vec::new();
-        for round in 0..4 {
+        let mut inside = false;
+        for _ in 0..ROUNDS {
             let Some(s) = support(&data, &w) else { break };
             sup = s;
+            let before = w.clone();
             if !correct(&data, &mut w, &sup) {
                 break;
             }
-            if round < 3 && project(&data, &mut w, floor).is_none() {
+            match support(&data, &w) {
+                Some(after) if after.len() == sup.len() => {
+                    sup = after;
+                    inside = true;
+                    break;
+                }
+                Some(_) => {}
+                None => break,
+            }
+            // Pushed out of the cone: project again (inward) and retry.
+            if project(&data, &mut w, floor).is_none() {
+                w = before;
                 break;
             }
         }
-        let Some(s) = support(&data, &w) else { break };
-        if s.len() == sup.len() {
-            sup = s;
-        } else {
-            // The last correction pushed a block out of its cone: undo it.
-            repair.note = "the floating-point correction left the dual cone".into();
+        if !inside {
+            repair.note = "the floating-point correction did not stay in the dual cone".into();
             continue;
         }
         let rad = radius(&data, &w);

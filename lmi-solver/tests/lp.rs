@@ -70,9 +70,19 @@ fn infeasibility_that_rests_on_the_margin_is_flagged() {
     let p = b.build();
     let o = solve(&p);
     assert_eq!(o.status().class(), StatusClass::Infeasible);
+    // Proved exactly with the margin only: not infeasibility of the strict problem
+    // (x = 0 satisfies x ≥ 0, x ≤ 0), so exit code 4, not 3.
     let chk = o.certificate_check.as_ref().unwrap();
-    assert!(chk.valid && chk.needs_margin, "{chk:?}");
-    assert!(report_text(&p, &o).contains("relies on the strict margins"));
+    assert_eq!(
+        chk.claim,
+        lmi_solver::certificate::Claim::InfeasibleWithMargin,
+        "{chk:?}"
+    );
+    assert!(!chk.valid && chk.needs_margin, "{chk:?}");
+    assert_eq!(exit_code(&o), 4);
+    let text = report_text(&p, &o);
+    assert!(text.contains("relies on the strict margins"), "{text}");
+    assert!(text.contains("status: infeasible_with_margin"), "{text}");
 }
 
 #[test]
@@ -135,8 +145,11 @@ fn unbounded_lp() {
         other => panic!("{other:?}"),
     }
     // The ray x = −1 (qᵀx = −1): the row of `neg` is s = −x (A = 1), and
-    // −A·(−1) = 1 ≥ 0, so the ray stays in the cone.
-    assert!(o.certificate_check.as_ref().unwrap().valid);
+    // −A·(−1) = 1 ≥ 0, so the ray stays in the cone. Without a verified feasible
+    // point it is not a certificate of unboundedness: never `valid`.
+    let chk = o.certificate_check.as_ref().unwrap();
+    assert_eq!(chk.claim, lmi_solver::certificate::Claim::Ray, "{chk:?}");
+    assert!(!chk.valid);
     assert_eq!(exit_code(&o), 4);
     let json: serde_json::Value = serde_json::from_str(&report_json(&p, &o)).unwrap();
     assert_eq!(json["status"], "unbounded");

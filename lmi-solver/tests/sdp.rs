@@ -74,6 +74,7 @@ fn infeasible_2x2() {
     // for every x, so ⟨Z, M(x)⟩ ≥ 0 is impossible; the solver's must check as valid.
     let chk = o.certificate_check.as_ref().unwrap();
     assert!(chk.valid && !chk.needs_margin, "{chk:?}");
+    assert!(chk.exact.as_ref().is_some_and(|e| e.proved), "{chk:?}");
 }
 
 #[test]
@@ -92,8 +93,11 @@ fn unbounded_sdp() {
     let o = solve(&p);
     assert_eq!(o.status().class(), StatusClass::Unbounded);
     assert_eq!(exit_code(&o), 4);
-    // The ray d = −1: M(x + t·d) = M(x) + t·I stays PSD for t ≥ 0.
-    assert!(o.certificate_check.as_ref().unwrap().valid);
+    // The ray d = −1: M(x + t·d) = M(x) + t·I stays PSD for t ≥ 0 (checked within
+    // tolerance; not `valid` without a verified feasible point).
+    let chk = o.certificate_check.as_ref().unwrap();
+    assert_eq!(chk.claim, lmi_solver::certificate::Claim::Ray, "{chk:?}");
+    assert!(!chk.valid);
 }
 
 #[test]
