@@ -866,6 +866,17 @@ impl Dy {
     }
 }
 
+/// The largest `f64` below a finite `t` (`f64::next_down`, newer than the MSRV).
+fn next_down(t: f64) -> f64 {
+    if t == 0.0 {
+        -f64::from_bits(1)
+    } else if t > 0.0 {
+        f64::from_bits(t.to_bits() - 1)
+    } else {
+        f64::from_bits(t.to_bits() + 1)
+    }
+}
+
 /// An `f64` `t` with `t ≤ v·2^k` exactly (`None` when out of range).
 fn floor_scaled(v: &Dy, k: i64) -> Option<f64> {
     let target = v.scaled(k);
@@ -877,7 +888,7 @@ fn floor_scaled(v: &Dy, k: i64) -> Option<f64> {
         if Dy::of(t)?.sub(&target).sign() != Sign::Plus {
             return Some(t);
         }
-        t = t.next_down();
+        t = next_down(t);
     }
     None
 }
@@ -1119,7 +1130,7 @@ fn radius(data: &Data, w: &[f64]) -> (f64, bool) {
         match *cone {
             Cone::Zero(_) => {}
             Cone::Nonneg(_) => {
-                if w[rows.clone()].iter().any(|&v| !(v >= 0.0)) {
+                if w[rows.clone()].iter().any(|&v| v.is_nan() || v < 0.0) {
                     return (0.0, false);
                 }
             }
@@ -1155,7 +1166,7 @@ fn radius(data: &Data, w: &[f64]) -> (f64, bool) {
     }
     let up = v + gamma(2 * m) * mag + 3.0 * m as f64 * tiny;
     let up0 = v0 + gamma(m) * mag0 + m as f64 * tiny;
-    if !(up < 0.0) || (m as f64 + 3.0) * U > 1e-9 {
+    if up.is_nan() || up >= 0.0 || (m as f64 + 3.0) * U > 1e-9 {
         return (0.0, false);
     }
     // ‖Σ wᵣãᵣ‖₁ bounded above.
