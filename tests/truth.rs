@@ -17,16 +17,18 @@ fn spr_weighted_is_infeasible_not_verified() {
         !run.outcome.verified(),
         "reported verified: it is infeasible"
     );
-    let code = run.exit_code();
-    assert!(code == 3 || code == 4, "exit {code}");
-    if code == 3 {
-        assert!(
-            run.outcome
-                .certificate_check
-                .as_ref()
-                .is_some_and(|c| c.valid)
-        );
-    }
+    assert_eq!(run.exit_code(), 3);
+    assert!(
+        run.outcome.infeasible_proved(),
+        "exit 3 needs an exact certificate"
+    );
+    // The irreducible conflict, by hand: without `spr` p and q are free to be positive;
+    // without `p_pos` (or `q_pos`) p = −q/100 is allowed; `gain` and `p_max` play no
+    // part.
+    let problem = run.compilation.problem.as_ref().unwrap();
+    let c = lmi::explain::conflict(problem, &run.settings);
+    assert!(c.confirmed, "{:?}", c.warnings);
+    assert_eq!(c.names, ["spr", "p_pos", "q_pos"]);
     // The equality rows were eliminated (never handed to the solver).
     assert!(
         run.outcome

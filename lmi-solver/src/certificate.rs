@@ -392,73 +392,13 @@ pub fn certify_compiled(
     let Ok(kept) = crate::compile::compile(problem, &kept_settings) else {
         return certify(problem, compiled, raw);
     };
-    // Cone k of `compiled` is the cone of kept with the same rewritten constraint.
-    let mut z = vec![0.0; kept.conic.n_rows()];
-    for origin in &compiled.provenance.cones {
-        let Some(target) = kept
-            .provenance
-            .cones
-            .iter()
-            .find(|c| c.constraint == origin.constraint && c.cone == origin.cone)
-        else {
-            return certify(problem, compiled, raw);
-        };
-        z[target.rows.clone()].copy_from_slice(&raw.z[origin.rows.clone()]);
-    }
-    equality_multipliers(&kept, elim, &mut z);
+    let Some(mut z) = crate::eliminate::map_multipliers(compiled, &kept, &raw.z) else {
+        return certify(problem, compiled, raw);
+    };
+    crate::eliminate::equality_multipliers(&kept, elim, None, &mut z);
     Some(certify_primal(problem, &kept, &z))
 }
 
-/// Fills the multipliers of the `Zero` rows of `kept` (the equality entries) so that
-/// `Aᵀw` vanishes on the eliminated unknowns: with the LMI rows' multipliers given,
-/// `Σ_p λ_p A[row_p, var_q] = −(A_Lᵀ w_L)[var_q]` for every pivot `q`, a square system
-/// that is nonsingular (it is the pivot block the elimination reduced). The remaining
-/// columns then vanish as well, up to the solver's accuracy, because `Σ zᵣaᵣ` lies in
-/// the row space of the equalities; the exact repair takes it from there. Rows the
-/// elimination found dependent keep multiplier 0.
-fn equality_multipliers(kept: &Compiled, elim: &crate::eliminate::Elimination, z: &mut [f64]) {
-    let conic = &kept.conic;
-    let rows: Vec<usize> = elim
-        .pivots
-        .iter()
-        .filter_map(|p| {
-            let (ci, entry) = p.from;
-            kept.provenance.rows.iter().enumerate().find_map(|(r, ro)| {
-                let cone = &kept.provenance.cones[ro.cone];
-                (cone.constraint == ci && ro.entry == entry && matches!(cone.cone, Cone::Zero(_)))
-                    .then_some(r)
-            })
-        })
-        .collect();
-    if rows.len() != elim.pivots.len() {
-        return;
-    }
-    let n = rows.len();
-    let col: std::collections::BTreeMap<usize, usize> = elim
-        .pivots
-        .iter()
-        .enumerate()
-        .map(|(q, p)| (p.var, q))
-        .collect();
-    for &r in &rows {
-        z[r] = 0.0;
-    }
-    let atz = conic.at_times(z);
-    let rhs: Vec<f64> = elim.pivots.iter().map(|p| -atz[p.var]).collect();
-    let mut a = vec![0.0; n * n];
-    for (k, &r) in rows.iter().enumerate() {
-        for (c, v) in conic.row(r) {
-            if let Some(&q) = col.get(&c) {
-                a[q * n + k] = v;
-            }
-        }
-    }
-    if let Some(lambda) = solve_f64(a, rhs, n) {
-        for (k, &r) in rows.iter().enumerate() {
-            z[r] = lambda[k];
-        }
-    }
-}
 
 /// The exact check of equalities that the elimination found inconsistent: the recorded
 /// combination of the ORIGINAL constraints' entries must have no unknown left and a
@@ -826,7 +766,7 @@ fn pivots(mut h: Vec<f64>, n: usize, m: usize) -> Vec<(usize, usize)> {
 
 /// Solves the dense `n x n` system `a x = b` by Gaussian elimination with partial
 /// pivoting; `None` when singular.
-fn solve_f64(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
+pub(crate) fn solve_f64(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
     for k in 0..n {
         let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))?;
         if a[p * n + k] == 0.0 {

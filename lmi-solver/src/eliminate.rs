@@ -569,3 +569,86 @@ pub fn eliminate(
         objective: out_objective,
     }))
 }
+
+/// The multipliers of the eliminated equalities. `kept` is the same problem compiled
+/// without elimination (every equality entry a `Zero` row); `z` holds the multipliers
+/// of its LMI rows (copied from the solve); the `Zero` rows are filled so that
+/// `q + Aᵀz` (`q = 0` for an infeasibility certificate) vanishes on the eliminated
+/// unknowns: `Σ_p λ_p A[row_p, var_q] = −(q + A_Lᵀ z_L)[var_q]` for every pivot `q`, a
+/// square system
+/// that is nonsingular (it is the pivot block the elimination reduced). The remaining
+/// columns then vanish as well, up to the solver's accuracy, because `Σ zᵣaᵣ` lies in
+/// the row space of the equalities; the exact repair takes it from there. Rows the
+/// elimination found dependent keep multiplier 0.
+pub fn equality_multipliers(
+    kept: &crate::compile::Compiled,
+    elim: &Elimination,
+    q: Option<&[f64]>,
+    z: &mut [f64],
+) {
+    let conic = &kept.conic;
+    let rows: Vec<usize> = elim
+        .pivots
+        .iter()
+        .filter_map(|p| {
+            let (ci, entry) = p.from;
+            kept.provenance.rows.iter().enumerate().find_map(|(r, ro)| {
+                let cone = &kept.provenance.cones[ro.cone];
+                (cone.constraint == ci && ro.entry == entry && matches!(cone.cone, crate::conic::Cone::Zero(_)))
+                    .then_some(r)
+            })
+        })
+        .collect();
+    if rows.len() != elim.pivots.len() {
+        return;
+    }
+    let n = rows.len();
+    let col: std::collections::BTreeMap<usize, usize> = elim
+        .pivots
+        .iter()
+        .enumerate()
+        .map(|(q, p)| (p.var, q))
+        .collect();
+    for &r in &rows {
+        z[r] = 0.0;
+    }
+    let atz = conic.at_times(z);
+    let rhs: Vec<f64> = elim
+        .pivots
+        .iter()
+        .map(|p| -atz[p.var] - q.map_or(0.0, |q| q[p.var]))
+        .collect();
+    let mut a = vec![0.0; n * n];
+    for (k, &r) in rows.iter().enumerate() {
+        for (c, v) in conic.row(r) {
+            if let Some(&q) = col.get(&c) {
+                a[q * n + k] = v;
+            }
+        }
+    }
+    if let Some(lambda) = crate::certificate::solve_f64(a, rhs, n) {
+        for (k, &r) in rows.iter().enumerate() {
+            z[r] = lambda[k];
+        }
+    }
+}
+
+/// Maps the multipliers of the solve (rows of `compiled`, with elimination) onto the
+/// rows of `kept` (the same problem without it): cone for cone, by rewritten
+/// constraint; `Zero` rows at 0. `None` when a cone has no counterpart.
+pub fn map_multipliers(
+    compiled: &crate::compile::Compiled,
+    kept: &crate::compile::Compiled,
+    z: &[f64],
+) -> Option<Vec<f64>> {
+    let mut out = vec![0.0; kept.conic.n_rows()];
+    for origin in &compiled.provenance.cones {
+        let target = kept
+            .provenance
+            .cones
+            .iter()
+            .find(|c| c.constraint == origin.constraint && c.cone == origin.cone)?;
+        out[target.rows.clone()].copy_from_slice(&z[origin.rows.clone()]);
+    }
+    Some(out)
+}

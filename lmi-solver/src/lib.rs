@@ -94,6 +94,39 @@ impl Outcome {
     }
 }
 
+/// The duals of equalities that were eliminated before the solve: the solution's duals
+/// are rebuilt on the problem compiled without elimination, the equality multipliers
+/// solved from stationarity on the elimination's pivot block
+/// ([`eliminate::equality_multipliers`]). Unchanged when nothing was eliminated or the
+/// map does not apply.
+fn restore_equality_duals(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    raw: &RawSolution,
+    settings: &SolverSettings,
+    sol: &mut Solution,
+) {
+    let elim = &compiled.elimination;
+    if elim.is_identity() || elim.inconsistency.is_some() || raw.z.len() != compiled.conic.n_rows() {
+        return;
+    }
+    let kept_settings = SolverSettings {
+        eliminate: false,
+        ..settings.clone()
+    };
+    let Ok(kept) = compile(problem, &kept_settings) else {
+        return;
+    };
+    let Some(mut z) = eliminate::map_multipliers(compiled, &kept, &raw.z) else {
+        return;
+    };
+    eliminate::equality_multipliers(&kept, elim, Some(&kept.conic.q), &mut z);
+    let mut kept_raw = raw.clone();
+    kept_raw.x = sol.x.clone();
+    kept_raw.z = z;
+    sol.duals = retrieve(problem, &kept, &kept_raw).duals;
+}
+
 /// Why [`run`] produced no outcome at all (never because the problem is infeasible).
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunError {
@@ -133,6 +166,10 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
     // is reported is the exact check of the chosen one (it needs the IR).
     let t = Instant::now();
     let certificate_check = certificate::certify_compiled(problem, &compiled, &raw, settings);
+    let mut solution = solution;
+    if let Some(sol) = solution.as_mut() {
+        restore_equality_duals(problem, &compiled, &raw, settings, sol);
+    }
     verify_s += t.elapsed().as_secs_f64();
 
     Ok(Outcome {

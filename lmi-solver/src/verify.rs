@@ -657,3 +657,62 @@ pub fn check_optimality(
         ok: rel_gap <= OPTIMALITY_REL_TOL,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::builder::{Builder, lin};
+
+    #[test]
+    fn equalities_are_judged_against_their_terms_not_raw_coefficients() {
+        // Λ·d − 100p = 0 with Λ = 1e10 at d = 1e-11, p = 0.5 (hand): residual
+        // 0.1 − 50 = −49.9 against terms 0.1 + 50 = 50.1, relative 0.996: violated.
+        // Against the raw coefficient 1e10 it would be 5e-9 and "hold within 1e-7".
+        let mut b = Builder::default();
+        let d = b.scalar("d", 1);
+        let p = b.scalar("p", 1);
+        b.eq("spr", 2, vec![vec![lin(0.0, &[(d, 1e10), (p, -100.0)])]]);
+        let prob = b.build();
+        let chk = check_constraint(0, &prob.constraints[0], &[1e-11, 0.5], &SolverSettings::default());
+        match chk.evidence {
+            Evidence::Equality { max_rel, .. } => {
+                assert!((max_rel - 49.9 / 50.1).abs() < 1e-12, "{max_rel}")
+            }
+            _ => unreachable!(),
+        }
+        assert!(matches!(chk.verdict, Verdict::Violated { .. }));
+    }
+
+    #[test]
+    fn a_bound_just_below_is_violated() {
+        // p − 1e-6 ≥ 0 at p = 9.7e-7 (hand): −3e-8 against terms 1.97e-6; the
+        // tolerance is 1e-7 of the terms (2e-13), so it is violated.
+        let mut b = Builder::default();
+        let p = b.scalar("p", 1);
+        b.psd("p_pos", 2, vec![vec![lin(-1e-6, &[(p, 1.0)])]]);
+        let prob = b.build();
+        let chk = check_constraint(0, &prob.constraints[0], &[9.7e-7], &SolverSettings::default());
+        assert!(matches!(chk.verdict, Verdict::Violated { .. }), "{chk:?}");
+    }
+
+    #[test]
+    fn strict_with_margin_zero_needs_definiteness() {
+        // B'PB > 0 with two identical actuator columns B = [b, b], b = (1, 0): the
+        // matrix is p11·[1 1; 1 1], singular at every point (hand). With margin 0 a
+        // floating-point eigenvalue of 0 (or a rounding above it) must not pass, and
+        // the exact proof (positive SEMIdefinite only) must refute the strict claim.
+        let mut b = Builder::default();
+        let p11 = b.scalar("p11", 1);
+        let e = || lin(0.0, &[(p11, 1.0)]);
+        b.constraint("sing", 2, Relation::Psd, true, vec![vec![e(), e()], vec![e(), e()]]);
+        b.option_num("margin", 0.0, 3);
+        let prob = b.build();
+        let settings = SolverSettings::from_options(&prob.options).unwrap();
+        let x = [1.0];
+        let mut v = verify(&prob, &x, &settings, None);
+        assert!(!v.constraints[0].verdict.holds(), "{:?}", v.constraints[0]);
+        prove(&prob, &x, None, &settings, &mut v);
+        assert!(matches!(v.constraints[0].verdict, Verdict::Violated { .. }));
+        assert!(!v.verified);
+    }
+}
