@@ -265,14 +265,14 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n4",
         design: H2,
-        rel: 0.38,
-        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
-        cause: "every pass fails (NumericalError, InsufficientProgress, also relaxed). The point \
-                is far from feasible: `lyap` λ = -3.1e-2, `gram` λ = -8.1e-2, |x| up to 1.2e6; its \
-                tr(Z) is 37 % below H2*^2 = 6.0e6. The closed loop is unstable (abscissa 0.94). \
-                H2* = 2454 for a badly scaled plant (README). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
-                cannot be confirmed: its margin is at rounding level and its tolerance, from \
-                u cond(I-PQ), is above the 1e-6 cap.",
+        rel: 8.7e-6,
+        fails: &[OtherCheck],
+        cause: "since the exact elimination of the `proper` equality (issue 13) the solution \
+                pass ends Solved and verifies, H2 within 8.7e-6 of H2* = 2454.15 (the data pass \
+                stops InsufficientProgress; before: every pass failed at a point far from \
+                feasible). The recovered controller's closed-loop H2 norm 2454.154 is below its \
+                bound, but cond(I-PQ) 4.8e7 puts the tolerance of the BMI with the recovered P~ \
+                above the 1e-6 cap: it cannot be confirmed.",
     },
     Hard {
         plant: "rand_dgkf_n8",
@@ -302,12 +302,24 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n10",
         design: H2,
-        rel: 4.8e-6,
-        fails: &[Unverified],
-        cause: "the data, solution and unscaled passes stall (AlmostSolved); relaxed, the data \
-                pass ends Solved. None verifies: `gram` λ = -8.8e-10 against margin 1e-7 (entries \
-                2.4e3); the centred re-solve does not verify either. sqrt(tr Z) is 4.74e-6 high and the controller \
-                checks (H2 norm 15.8253954 <= 15.8254705).",
+        rel: 5.1e-6,
+        fails: &[OtherCheck],
+        cause: "since issue 13 the relaxed data pass's point verifies (sqrt(tr Z) 5.06e-6 above \
+                H2*, within the 1e-5 target; the data, solution and unscaled passes stall). The \
+                recovered controller's closed-loop H2 norm 15.8253954 is below its bound, but \
+                cond(I-PQ) 7.1e7 puts the tolerance of the BMI with the recovered P~ above the \
+                1e-6 cap: it cannot be confirmed.",
+    },
+    Hard {
+        plant: "rand_dgkf_n6",
+        design: H2,
+        rel: 5.8e-5,
+        fails: &[Optimum, Unverified],
+        cause: "since issue 13 (honest tolerances: relative to the terms at the point) no pass \
+                verifies: data, solution and unscaled passes end Solved with `gram` λ = -2.9e-9 \
+                against margin 1e-7 (entries 6.5e2), and sqrt(tr Z) stops 5.7e-5 above H2*; the \
+                centred re-solve does not verify (t = -2.6e-5). The controller from that point \
+                is stable with closed-loop H2 norm 1.3355722 <= its bound 1.3356401.",
     },
     Hard {
         plant: "rand_dgkf_n12",

@@ -399,7 +399,6 @@ pub fn certify_compiled(
     Some(certify_primal(problem, &kept, &z))
 }
 
-
 /// The exact check of equalities that the elimination found inconsistent: the recorded
 /// combination of the ORIGINAL constraints' entries must have no unknown left and a
 /// nonzero constant (recomputed here in rational arithmetic from the IR).

@@ -594,8 +594,10 @@ pub fn equality_multipliers(
             let (ci, entry) = p.from;
             kept.provenance.rows.iter().enumerate().find_map(|(r, ro)| {
                 let cone = &kept.provenance.cones[ro.cone];
-                (cone.constraint == ci && ro.entry == entry && matches!(cone.cone, crate::conic::Cone::Zero(_)))
-                    .then_some(r)
+                (cone.constraint == ci
+                    && ro.entry == entry
+                    && matches!(cone.cone, crate::conic::Cone::Zero(_)))
+                .then_some(r)
             })
         })
         .collect();

@@ -107,7 +107,8 @@ fn restore_equality_duals(
     sol: &mut Solution,
 ) {
     let elim = &compiled.elimination;
-    if elim.is_identity() || elim.inconsistency.is_some() || raw.z.len() != compiled.conic.n_rows() {
+    if elim.is_identity() || elim.inconsistency.is_some() || raw.z.len() != compiled.conic.n_rows()
+    {
         return;
     }
     let kept_settings = SolverSettings {

@@ -673,7 +673,12 @@ mod tests {
         let p = b.scalar("p", 1);
         b.eq("spr", 2, vec![vec![lin(0.0, &[(d, 1e10), (p, -100.0)])]]);
         let prob = b.build();
-        let chk = check_constraint(0, &prob.constraints[0], &[1e-11, 0.5], &SolverSettings::default());
+        let chk = check_constraint(
+            0,
+            &prob.constraints[0],
+            &[1e-11, 0.5],
+            &SolverSettings::default(),
+        );
         match chk.evidence {
             Evidence::Equality { max_rel, .. } => {
                 assert!((max_rel - 49.9 / 50.1).abs() < 1e-12, "{max_rel}")
@@ -691,7 +696,12 @@ mod tests {
         let p = b.scalar("p", 1);
         b.psd("p_pos", 2, vec![vec![lin(-1e-6, &[(p, 1.0)])]]);
         let prob = b.build();
-        let chk = check_constraint(0, &prob.constraints[0], &[9.7e-7], &SolverSettings::default());
+        let chk = check_constraint(
+            0,
+            &prob.constraints[0],
+            &[9.7e-7],
+            &SolverSettings::default(),
+        );
         assert!(matches!(chk.verdict, Verdict::Violated { .. }), "{chk:?}");
     }
 
@@ -704,7 +714,13 @@ mod tests {
         let mut b = Builder::default();
         let p11 = b.scalar("p11", 1);
         let e = || lin(0.0, &[(p11, 1.0)]);
-        b.constraint("sing", 2, Relation::Psd, true, vec![vec![e(), e()], vec![e(), e()]]);
+        b.constraint(
+            "sing",
+            2,
+            Relation::Psd,
+            true,
+            vec![vec![e(), e()], vec![e(), e()]],
+        );
         b.option_num("margin", 0.0, 3);
         let prob = b.build();
         let settings = SolverSettings::from_options(&prob.options).unwrap();
