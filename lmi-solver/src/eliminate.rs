@@ -106,6 +106,9 @@ impl Form {
     }
 }
 
+/// Where an equality row came from: (index into the rewritten list, entry).
+pub type RowOrigin = (usize, (usize, usize));
+
 /// One eliminated unknown: `x[var] = constant + Σ coef·x[free]` (free unknowns only).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pivot {
@@ -113,7 +116,7 @@ pub struct Pivot {
     pub constant: BigRational,
     pub terms: Vec<(VarId, BigRational)>,
     /// The equality constraint (index into the rewritten list) and entry it came from.
-    pub from: (usize, (usize, usize)),
+    pub from: RowOrigin,
 }
 
 /// Equalities that contradict each other: `Σ mₖ·rowₖ` has no unknown left and the
@@ -292,7 +295,7 @@ pub fn exact_point_of(x: &[BigRational]) -> ExactPoint {
 }
 
 /// The equality rows of `constraints` (see the module docs), with their origin.
-fn equality_rows(constraints: &[&Constraint]) -> Option<Vec<(Form, (usize, (usize, usize)))>> {
+fn equality_rows(constraints: &[&Constraint]) -> Option<Vec<(Form, RowOrigin)>> {
     let mut rows = Vec::new();
     for (ci, c) in constraints.iter().enumerate() {
         if c.relation != Relation::Eq {
@@ -366,7 +369,7 @@ pub fn eliminate(
     let mut order: Vec<usize> = (0..n_rows).collect();
     order.sort_by_key(|&r| (rows[r].0.terms.len(), r));
 
-    let mut pivots: Vec<(VarId, Form, (usize, (usize, usize)))> = Vec::new();
+    let mut pivots: Vec<(VarId, Form, RowOrigin)> = Vec::new();
     let mut pivot_index: BTreeMap<VarId, usize> = BTreeMap::new();
     // For the certificate: every pivot's combination of original rows.
     let mut pivot_comb: Vec<BTreeMap<usize, BigRational>> = Vec::new();
