@@ -859,22 +859,11 @@ impl Dy {
 
     /// `x` exactly; `None` when not finite.
     fn of(x: f64) -> Option<Dy> {
-        if !x.is_finite() {
-            return None;
-        }
-        if x == 0.0 {
-            return Some(Dy::zero());
-        }
-        let bits = x.to_bits();
-        let exp = ((bits >> 52) & 0x7ff) as i64;
-        let frac = (bits & ((1u64 << 52) - 1)) as i64;
-        let (m, e) = if exp == 0 {
-            (frac, -1074)
-        } else {
-            (frac | (1i64 << 52), exp - 1075)
-        };
-        let m = BigInt::from(if bits >> 63 == 1 { -m } else { m });
-        Some(Dy { m, e })
+        let (m, e) = proof::decode(x)?;
+        Some(Dy {
+            m: BigInt::from(m),
+            e,
+        })
     }
 
     fn is_zero(&self) -> bool {

@@ -111,6 +111,24 @@ impl std::fmt::Display for CompileError {
 
 impl std::error::Error for CompileError {}
 
+/// The entries of an equality that become rows, in row-major order: every entry that
+/// is not structurally zero, of a square equality that is symmetric entry by entry
+/// only the upper triangle (the lower one repeats it).
+pub fn equality_entries(m: &lmi_dsl::ir::AffineMatrix) -> Vec<(usize, usize)> {
+    let symmetric =
+        m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
+    let mut out = Vec::new();
+    for i in 0..m.rows {
+        let j0 = if symmetric { i } else { 0 };
+        for j in j0..m.cols {
+            if !m.get(i, j).is_zero() {
+                out.push((i, j));
+            }
+        }
+    }
+    out
+}
+
 /// `dᵢ` of the strict margin: the largest absolute coefficient of entry `(i,i)`, or
 /// `1` when the entry is structurally zero.
 pub fn margin_scale(e: &LinExpr) -> f64 {
@@ -297,20 +315,12 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
         let m = &c.matrix;
         let (cone, sign, margin) = match c.relation {
             Relation::Eq => {
-                let symmetric = m.rows == m.cols
-                    && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
                 let mut count = 0;
-                for i in 0..m.rows {
-                    let j0 = if symmetric { i } else { 0 };
-                    for j in j0..m.cols {
-                        let e = m.get(i, j);
-                        if e.is_zero() {
-                            continue;
-                        }
-                        conic.push_row(e.constant, e.terms.iter().map(|&(id, v)| (id, -v)));
-                        push_origin(&mut prov, i, j);
-                        count += 1;
-                    }
+                for (i, j) in equality_entries(m) {
+                    let e = m.get(i, j);
+                    conic.push_row(e.constant, e.terms.iter().map(|&(id, v)| (id, -v)));
+                    push_origin(&mut prov, i, j);
+                    count += 1;
                 }
                 if count == 0 {
                     notes.push(format!(

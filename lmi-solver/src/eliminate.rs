@@ -301,18 +301,8 @@ fn equality_rows(constraints: &[&Constraint]) -> Option<Vec<(Form, RowOrigin)>> 
         if c.relation != Relation::Eq {
             continue;
         }
-        let m = &c.matrix;
-        let symmetric =
-            m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
-        for i in 0..m.rows {
-            let j0 = if symmetric { i } else { 0 };
-            for j in j0..m.cols {
-                let e = m.get(i, j);
-                if e.is_zero() {
-                    continue;
-                }
-                rows.push((Form::of(e)?, (ci, (i, j))));
-            }
+        for (i, j) in crate::compile::equality_entries(&c.matrix) {
+            rows.push((Form::of(c.matrix.get(i, j))?, (ci, (i, j))));
         }
     }
     Some(rows)

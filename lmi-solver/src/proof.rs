@@ -134,7 +134,7 @@ pub struct Dyadic {
 }
 
 /// `x = m·2^e` with `|m| < 2^53`; `None` when `x` is not finite.
-fn decode(x: f64) -> Option<(i64, i64)> {
+pub(crate) fn decode(x: f64) -> Option<(i64, i64)> {
     if !x.is_finite() {
         return None;
     }
