@@ -11,6 +11,7 @@
 //!   "file": string,
 //!   "status": "solved" | "infeasible" | "unbounded" | "failed"
 //!           | "infeasible_with_margin" | "no_point_within" | "infeasible_unproven",
+//!                                // "solved" exactly when "verified" (report::status_word);
 //!                                // "infeasible" only when an exactly checked
 //!                                // certificate proves it; the solver's other
 //!                                // "infeasible" answers say what the certificate
