@@ -520,27 +520,39 @@ mod tests {
         let mut seed = 3;
         for _ in 0..5 {
             let x: Vec<f64> = (0..p.num_vars()).map(|_| lcg(&mut seed)).collect();
-            let slack = c.conic.slack(&x);
-            for (r, ro) in c.provenance.rows.iter().enumerate() {
-                let cone = &c.provenance.cones[ro.cone];
-                let orig = &p.constraints[cone.original];
-                let (i, j) = ro.original_entry;
-                let value = orig.matrix.get(i, j).eval(&x);
-                let sc = match cone.cone {
-                    Cone::Psd(_) => svec::scale(i, j),
-                    _ => 1.0,
-                };
-                let shift = match &cone.margin {
-                    Some(m) if i == j => m.mu * m.d[i],
-                    _ => 0.0,
-                };
-                let want = sc * (cone.sign * value) - shift;
-                assert!(
-                    (slack[r] - want).abs() < 1e-13,
-                    "row {r}: {} vs {want}",
-                    slack[r]
-                );
-            }
+            assert_slack_is_the_original_matrix(&p, &c, &x, &x, 1e-13);
+        }
+    }
+
+    /// For every row, the slack `b − A·y` of the compiled problem equals
+    /// `svec(sign·M(x)) − μ·svec(D)` of the ORIGINAL constraint's entry at `x` (the
+    /// original point of the solver's `y`), within `tol`.
+    fn assert_slack_is_the_original_matrix(
+        p: &lmi_dsl::ir::LmiProblem,
+        c: &Compiled,
+        y: &[f64],
+        x: &[f64],
+        tol: f64,
+    ) {
+        let slack = c.conic.slack(y);
+        for (r, ro) in c.provenance.rows.iter().enumerate() {
+            let cone = &c.provenance.cones[ro.cone];
+            let orig = &p.constraints[cone.original];
+            let (i, j) = ro.original_entry;
+            let sc = match cone.cone {
+                Cone::Psd(_) => svec::scale(i, j),
+                _ => 1.0,
+            };
+            let shift = match &cone.margin {
+                Some(m) if i == j => m.mu * m.d[i],
+                _ => 0.0,
+            };
+            let want = sc * (cone.sign * orig.matrix.get(i, j).eval(x)) - shift;
+            assert!(
+                (slack[r] - want).abs() < tol,
+                "row {r}: {} vs {want}",
+                slack[r]
+            );
         }
     }
 
@@ -664,26 +676,7 @@ mod tests {
             assert!(r.exact_zero);
             // The slack of every cone is the rewritten LMI at y, which equals the
             // original LMI at x up to the rounding of x (hand: entries are O(1)).
-            let slack = c.conic.slack(&y);
-            for (r, ro) in c.provenance.rows.iter().enumerate() {
-                let cone = &c.provenance.cones[ro.cone];
-                let orig = &p.constraints[cone.original];
-                let (i, j) = ro.original_entry;
-                let sc = match cone.cone {
-                    Cone::Psd(_) => svec::scale(i, j),
-                    _ => 1.0,
-                };
-                let shift = match &cone.margin {
-                    Some(m) if i == j => m.mu * m.d[i],
-                    _ => 0.0,
-                };
-                let want = sc * (cone.sign * orig.matrix.get(i, j).eval(&x)) - shift;
-                assert!(
-                    (slack[r] - want).abs() < 1e-12,
-                    "row {r}: {} vs {want}",
-                    slack[r]
-                );
-            }
+            assert_slack_is_the_original_matrix(&p, &c, &y, &x, 1e-12);
         }
     }
 
