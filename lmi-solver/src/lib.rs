@@ -159,14 +159,11 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
         raw,
         solution,
         verification,
-        certificate_check: _screened,
+        certificate_check,
         strategy,
         times: [solve_s, retrieve_s, mut verify_s],
     } = chosen;
-    // The strategy screened the certificates of its attempts in floating point; what
-    // is reported is the exact check of the chosen one (it needs the IR).
     let t = Instant::now();
-    let certificate_check = certificate::certify_compiled(problem, &compiled, &raw, settings);
     let mut solution = solution;
     if let Some(sol) = solution.as_mut() {
         restore_equality_duals(problem, &compiled, &raw, settings, sol);

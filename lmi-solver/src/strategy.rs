@@ -335,7 +335,10 @@ fn evaluate(
             .map(|_| conic.obj_sign * raw.obj_primal + conic.obj_const);
         verify::verify(problem, &s.x, settings, reported)
     });
-    let certificate_check = verify::check_certificate(compiled, &raw);
+    // The exact check (not the floating-point screening): an attempt is accepted on a
+    // certificate only when it proves infeasibility, so the attempt lines and the
+    // final claim always agree.
+    let certificate_check = crate::certificate::certify_compiled(problem, compiled, &raw, settings);
     let optimality = raw
         .status
         .has_primal_point()
