@@ -349,8 +349,11 @@ fn report_json(run: &pipeline::Run) -> String {
         v["controller"] = controller;
         v["closed_loop"] = closed_loop;
         v["controller_verified"] = ok.clone();
+        // A verified point whose recovered controller is not verified: not verified as a
+        // whole, and the status word says why (so "solved" never sits beside false).
         if v["verified"] == serde_json::Value::Bool(true) && ok == serde_json::Value::Bool(false) {
             v["verified"] = serde_json::Value::Bool(false);
+            v["status"] = serde_json::Value::from("controller_not_verified");
         }
     }
     let mut s = serde_json::to_string_pretty(&v).expect("serialisable");

@@ -264,3 +264,25 @@ fn a_spec_with_nothing_to_solve_is_an_error() {
         assert!(!out.contains("verified"), "{out}");
     }
 }
+
+#[test]
+fn json_status_agrees_with_verified_when_the_controller_is_not() {
+    // specs/gms_servo.lmi at r = 2000: the LMI point verifies, but its recovered
+    // controller cannot be confirmed in original coordinates (cond(I - PQ) ~ 1e9, see
+    // tests/gms_design.rs). The JSON then says not verified, and its status says why
+    // instead of "solved" (issue 13, class 7).
+    let (code, stdout, err) = lmi(&[
+        "solve",
+        "specs/gms_servo.lmi",
+        "--set",
+        "r=2000",
+        "--no-explain",
+        "--json",
+        "-",
+    ]);
+    assert_eq!(code, 4, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).expect("JSON on stdout");
+    assert_eq!(v["verified"], false);
+    assert_eq!(v["controller_verified"], false);
+    assert_eq!(v["status"], "controller_not_verified");
+}
