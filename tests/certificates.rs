@@ -24,18 +24,6 @@ fn json(run: &lmi::pipeline::Run) -> serde_json::Value {
     serde_json::from_str(&lmi_solver::report_json(p, &run.outcome)).unwrap()
 }
 
-fn lmi(args: &[&str]) -> (i32, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lmi"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run lmi");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    )
-}
-
 /// The strict oscillator spec is feasible (Lyapunov): solved, or at worst not proved
 /// infeasible, under every scaling and margin tried.
 #[test]
@@ -97,7 +85,7 @@ fn normalised_oscillator_gets_a_radius_not_a_proof() {
         b.bracket
     );
     assert!(b.stopped.is_some());
-    let (code, stdout) = lmi(&["solve", &spec("oscillator_lyapunov_normalised.lmi")]);
+    let (code, stdout, _) = lmi(&["solve", &spec("oscillator_lyapunov_normalised.lmi")]);
     assert_eq!(code, 4, "{stdout}");
     assert!(!stdout.contains("conflicting constraints"), "{stdout}");
 }
@@ -114,7 +102,7 @@ fn tiny_coefficient_is_not_infeasible() {
         // A true bound: x = 1e110 is feasible.
         assert!(c.radius <= 1e110 && c.radius > 1e100, "radius {}", c.radius);
         assert_eq!(json(&run)["status"], "no_point_within");
-        let (code, stdout) = lmi(&["solve", &spec("tiny_coefficient.lmi")]);
+        let (code, stdout, _) = lmi(&["solve", &spec("tiny_coefficient.lmi")]);
         assert_eq!(code, 4);
         assert!(stdout.contains("status: no_point_within"), "{stdout}");
         assert!(
@@ -147,7 +135,7 @@ fn infeasible_2x2_lmi_is_proved() {
     let run = solve(&spec("infeasible_2x2.lmi"), &[], &[]);
     assert_eq!(claim(&run), Some(Claim::Infeasible));
     assert_eq!(run.exit_code(), 3);
-    let (code, stdout) = lmi(&["solve", &spec("infeasible_2x2.lmi")]);
+    let (code, stdout, _) = lmi(&["solve", &spec("infeasible_2x2.lmi")]);
     assert_eq!(code, 3);
     assert!(stdout.contains("status: infeasible"), "{stdout}");
     assert!(

@@ -1,20 +1,8 @@
 //! The `lmi` command as a user runs it: exit codes, diagnostics on stderr (plain when
 //! stderr is not a terminal), the JSON report, and atomic outputs.
 
-use std::process::Command;
-
-fn lmi(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_lmi"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run lmi");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::lmi;
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("lmi-cli-test-{}", std::process::id()));

@@ -1,10 +1,9 @@
-//! Certificates of infeasible and unbounded outcomes: a cheap screening for the
-//! strategy, and an exact proof of infeasibility (or a rigorous weaker bound) for the
-//! report.
+//! Certificates of infeasible and unbounded outcomes: an exact proof of infeasibility
+//! (or a rigorous weaker bound), for every attempt of the strategy and the report.
 //!
 //! Stage: original `&LmiProblem` + [`Compiled`] + the solver's [`RawSolution`] →
-//! [`certify`] → [`CertificateCheck`] (what the report and the exit code trust);
-//! [`check_certificate`] (no IR needed) is the strategy's per-attempt screening.
+//! [`certify_compiled`] / [`certify`] → [`CertificateCheck`] (what the strategy, the
+//! report and the exit code trust).
 //!
 //! # What is proved
 //! Primal infeasibility is claimed ([`Claim::Infeasible`], exit code 3) only from a
@@ -101,10 +100,6 @@ use crate::proof::{self, ProofMethod};
 use crate::solve::{Certificate, RawSolution};
 use crate::svec;
 
-/// The strategy's screening: a certificate passes when it excludes every point with
-/// `‖x‖∞` below this radius (in `f64`, not rigorous; see [`check_certificate`]).
-pub const CERTIFICATE_MIN_RADIUS: f64 = 1e6;
-
 /// Relative cone violation allowed in an unboundedness ray.
 pub const RAY_TOL: f64 = 1e-6;
 
@@ -184,10 +179,6 @@ pub struct ExactRepair {
 /// `‖Σwᵣãᵣ‖₁` of the projected solver certificate in `f64` (the dual: the relative
 /// cone violation of the ray); `needs_margin` is set when the claim holds only with the
 /// margin terms.
-///
-/// From [`check_certificate`] (the strategy's screening on the compiled `f64` data):
-/// `valid` means `radius ≥` [`CERTIFICATE_MIN_RADIUS`] (primal) or the ray within
-/// [`RAY_TOL`] (dual); claims `NoPointWithin` / `Ray` at most, approximately.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CertificateCheck {
     pub primal: bool,
@@ -225,75 +216,6 @@ pub(crate) fn project_psd(n: usize, v: &mut [f64]) -> bool {
     }
     v.copy_from_slice(&crate::svec::svec(n, &p));
     true
-}
-
-/// The strategy's screening of the certificate of an infeasible or unbounded outcome
-/// (see [`CertificateCheck`]); `None` when the status carries no certificate.
-///
-/// Primal: `z` scaled to `bᵀz = −1` and projected onto the dual cone in `f64`; for any
-/// `x` with `b − Ax ∈ K`, `−bᵀz ≤ ‖Aᵀz‖₁‖x‖∞`, so no feasible point has
-/// `‖x‖∞ < radius = −bᵀz/‖Aᵀz‖₁` (up to rounding). This decides whether the strategy
-/// stops; what is reported comes from [`certify`].
-pub fn check_certificate(compiled: &Compiled, raw: &RawSolution) -> Option<CertificateCheck> {
-    let conic = &compiled.conic;
-    match raw.certificate? {
-        Certificate::PrimalInfeasible { b_dot_z } => {
-            let mut z: Vec<f64> = raw.z.iter().map(|v| v / -b_dot_z).collect();
-            let mut ok = b_dot_z < 0.0 && z.iter().all(|v| v.is_finite());
-            if ok {
-                for (cone, rows) in conic.cones.iter().zip(conic.cone_ranges()) {
-                    match *cone {
-                        Cone::Zero(_) => {}
-                        Cone::Nonneg(_) => z[rows].iter_mut().for_each(|v| *v = v.max(0.0)),
-                        Cone::Psd(n) => ok &= project_psd(n, &mut z[rows]),
-                    }
-                }
-            }
-            let value: f64 = z.iter().zip(&conic.b).map(|(z, b)| z * b).sum();
-            let residual: f64 = conic.at_times(&z).iter().map(|v| v.abs()).sum();
-            // bᵀz without the margin terms −μ·dᵢ on the diagonal rows of strict cones.
-            let mut without_margin = value;
-            for origin in &compiled.provenance.cones {
-                if let Some(m) = &origin.margin {
-                    for r in origin.rows.clone() {
-                        let (i, j) = compiled.provenance.rows[r].entry;
-                        if i == j {
-                            without_margin += m.mu * m.d[i] * z[r];
-                        }
-                    }
-                }
-            }
-            let radius = if value < 0.0 { -value / residual } else { 0.0 };
-            let valid = ok && radius >= CERTIFICATE_MIN_RADIUS;
-            Some(CertificateCheck {
-                primal: true,
-                valid,
-                claim: if valid {
-                    Claim::NoPointWithin
-                } else {
-                    Claim::Nothing
-                },
-                radius,
-                value,
-                residual,
-                needs_margin: valid && without_margin >= 0.0,
-                exact: None,
-            })
-        }
-        Certificate::DualInfeasible { q_dot_x } => {
-            let (valid, violation) = check_ray(conic, &raw.x, q_dot_x);
-            Some(CertificateCheck {
-                primal: false,
-                valid,
-                claim: if valid { Claim::Ray } else { Claim::Nothing },
-                radius: f64::NAN,
-                value: -1.0,
-                residual: violation,
-                needs_margin: false,
-                exact: None,
-            })
-        }
-    }
 }
 
 /// The ray `x` scaled to `qᵀx = −1`: is `−Ax` in `K` within [`RAY_TOL`] relative to the
@@ -1481,11 +1403,6 @@ mod tests {
         assert!(chk.valid && !chk.needs_margin);
         let ex = chk.exact.unwrap();
         assert!(ex.proved && ex.basic_rows == 1, "{ex:?}");
-        // Without repair the perturbed z excludes only a box: the screening radius is
-        // about 1/(2e-9), finite.
-        let scr =
-            check_certificate(&c, &raw_with(vec![1.0 + 1e-9, -h - 1e-9, 1.0 - 1e-9])).unwrap();
-        assert!(scr.radius.is_finite() && scr.radius > 1e8, "{scr:?}");
     }
 
     #[test]

@@ -576,9 +576,7 @@ pub fn verify(
 
 // The certificate checks live in `crate::certificate`; re-exported for callers.
 use crate::certificate::project_psd;
-pub use crate::certificate::{
-    CERTIFICATE_MIN_RADIUS, CertificateCheck, RAY_TOL, check_certificate,
-};
+pub use crate::certificate::{CertificateCheck, RAY_TOL};
 
 /// Relative tolerance of [`check_optimality`].
 pub const OPTIMALITY_REL_TOL: f64 = 1e-5;

@@ -56,3 +56,17 @@ pub fn instance_reference(rel: &str) -> serde_json::Value {
     let v: serde_json::Value = serde_json::from_str(&read(rel)).unwrap();
     v["reference"].clone()
 }
+
+/// Runs the `lmi` binary from the repository root: (exit code, stdout, stderr).
+pub fn lmi(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lmi"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run lmi");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
