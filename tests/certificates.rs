@@ -143,3 +143,23 @@ fn infeasible_2x2_lmi_is_proved() {
         "{stdout}"
     );
 }
+
+/// A'P + PA < 0, P > 0 with an unstable A (see the spec): every certificate is
+/// singular and the constants are zero, so the proof needs the face of the dual cone
+/// and the strict alternative (b'w = 0 with a nonzero strict block). Exit code 3, for
+/// every margin: the conclusion does not rest on the margin terms.
+#[test]
+fn singular_homogeneous_certificate_is_proved() {
+    for opts in [&[][..], &["margin=1e-9"][..], &["scaling=none"][..]] {
+        let run = solve(&spec("unstable_lyapunov.lmi"), &[], opts);
+        assert_eq!(claim(&run), Some(Claim::Infeasible), "{opts:?}");
+        assert_eq!(run.exit_code(), 3, "{opts:?}");
+        let c = run.outcome.certificate_check.as_ref().unwrap();
+        assert!(c.valid && !c.needs_margin, "{c:?}");
+        let note = &c.exact.as_ref().unwrap().note;
+        assert!(note.contains("face of the dual cone"), "{note}");
+    }
+    let run = solve(&spec("unstable_lyapunov.lmi"), &[], &[]);
+    let c = lmi::explain::conflict(run.compilation.problem.as_ref().unwrap(), &run.settings);
+    assert_eq!(c.names, vec!["lyap", "pos"], "{c:?}");
+}

@@ -59,11 +59,14 @@
 //!                                       "radius": number | null, // no feasible x with
 //!                                                // |x|_inf < radius (rigorous); null
 //!                                                // for an exact certificate (infinite)
-//!                                       "needs_margin": bool } },
+//!                                       "needs_margin": bool,
+//!                                       "support": [string] } },
+//!                                // the constraints with a nonzero exact multiplier
+//!                                // (empty unless proved): together infeasible
 //!   "timings": { "compile_s", "solve_s", "retrieve_s", "verify_s": number },
 //!                                // summed over all solver attempts
 //!   "strategy": { "scaling": "auto" | "none",
-//!                 "attempts": [ { "pass": "data" | "solution" | "unscaled",
+//!                 "attempts": [ { "pass": "data" | "solution" | "unscaled" | "margin",
 //!                                 "relaxed": bool,   // gap tolerances x100
 //!                                 "status_raw": string, "iterations": int,
 //!                                 "solve_time_s": number, "verified": bool,
@@ -292,11 +295,23 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
     let mut out = String::new();
     let raw = &outcome.raw;
     let _ = writeln!(out, "file: {}", problem.file);
+    // The margin pass reports the status of the problem it solved (its certificate or
+    // point is the reported answer; see strategy::margin_problem).
+    let chosen = outcome.strategy.attempts.get(outcome.strategy.chosen);
+    let on_margin = chosen.is_some_and(|a| a.pass == crate::strategy::Pass::Margin);
     let _ = writeln!(
         out,
-        "status: {} (solver status {}, {} iterations, {})",
+        "status: {} (solver status {}{}, {} iterations, {})",
         status_word(outcome),
-        raw.status.raw_name(),
+        chosen
+            .filter(|_| on_margin)
+            .map_or(raw.status, |a| a.status)
+            .raw_name(),
+        if on_margin {
+            " on the margin problem"
+        } else {
+            ""
+        },
         raw.iterations,
         ms(raw.solve_time_s)
     );
@@ -390,6 +405,17 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                         e.note,
                         fmt_num((e.seconds * 1e3 * 1e3).round() / 1e3)
                     );
+                    if e.proved && !e.support.is_empty() {
+                        let _ = writeln!(
+                            out,
+                            "  constraints with a nonzero exact multiplier (together infeasible, by the certificate): {}",
+                            e.support
+                                .iter()
+                                .map(|n| format!("`{n}`"))
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        );
+                    }
                 }
                 if c.needs_margin {
                     let _ = writeln!(
@@ -586,6 +612,7 @@ struct JsonCertificate {
     claim: &'static str,
     radius: Option<f64>,
     needs_margin: bool,
+    support: Vec<String>,
 }
 
 #[derive(Serialize)]
@@ -737,6 +764,10 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
                     claim: chk.map_or(Claim::Nothing, |c| c.claim).as_str(),
                     radius: chk.and_then(|c| finite(c.radius)),
                     needs_margin: chk.is_some_and(|c| c.needs_margin),
+                    support: chk
+                        .and_then(|c| c.exact.as_ref())
+                        .filter(|e| e.proved)
+                        .map_or_else(Vec::new, |e| e.support.clone()),
                 }
             }),
         },

@@ -60,18 +60,16 @@ fn infeasible_pair_of_scalar_lmis() {
 
 #[test]
 fn infeasibility_that_rests_on_the_margin_is_flagged() {
-    // x > 0 and x ≤ 0: compiled as x ≥ μ and x ≤ 0, infeasible; without the margin
-    // x = 0 is feasible, so the certificate rests on the margin: z = (1, 1) gives
-    // bᵀz = −μ, which becomes 0 once the margin term is removed.
+    // x > 0 and x ≤ 1e-12: compiled as x ≥ μ = 1e-6 and x ≤ 1e-12, infeasible; the
+    // strict problem is feasible (x = 5e-13, by hand), so the certificate z = (1, 1)
+    // (bᵀz = 1e-12 − μ < 0) rests on the margin: exit code 4, not 3.
     let mut b = Builder::new("strictpair.lmi");
     let x = b.scalar("x", 1);
     b.constraint("pos", 2, Relation::Psd, true, vec![vec![v(x, 1.0)]]);
-    b.nsd("neg", 3, vec![vec![v(x, 1.0)]]);
+    b.psd("le", 3, vec![vec![lin(1e-12, &[(x, -1.0)])]]);
     let p = b.build();
     let o = solve(&p);
     assert_eq!(o.status().class(), StatusClass::Infeasible);
-    // Proved exactly with the margin only: not infeasibility of the strict problem
-    // (x = 0 satisfies x ≥ 0, x ≤ 0), so exit code 4, not 3.
     let chk = o.certificate_check.as_ref().unwrap();
     assert_eq!(
         chk.claim,
@@ -83,6 +81,27 @@ fn infeasibility_that_rests_on_the_margin_is_flagged() {
     let text = report_text(&p, &o);
     assert!(text.contains("relies on the strict margins"), "{text}");
     assert!(text.contains("status: infeasible_with_margin"), "{text}");
+}
+
+#[test]
+fn a_strict_conflict_with_zero_constants_is_proved() {
+    // x > 0 and x ≤ 0 contradict each other for every margin (by hand). The only
+    // certificate, z = (1, 1), has bᵀz = 0 without the margin term and a nonzero
+    // multiplier on the strict row: the strict alternative, exit code 3.
+    let mut b = Builder::new("strictpair.lmi");
+    let x = b.scalar("x", 1);
+    b.constraint("pos", 2, Relation::Psd, true, vec![vec![v(x, 1.0)]]);
+    b.nsd("neg", 3, vec![vec![v(x, 1.0)]]);
+    let p = b.build();
+    let o = solve(&p);
+    let chk = o.certificate_check.as_ref().unwrap();
+    assert_eq!(
+        chk.claim,
+        lmi_solver::certificate::Claim::Infeasible,
+        "{chk:?}"
+    );
+    assert!(chk.valid && !chk.needs_margin, "{chk:?}");
+    assert_eq!(exit_code(&o), 3);
 }
 
 #[test]

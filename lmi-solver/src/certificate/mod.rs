@@ -12,10 +12,15 @@
 //! - `w ∈ K*`: free on `Zero` rows, `≥ 0` on `Nonneg` rows, `W ⪰ 0` for every `Psd`
 //!   block, where `W` is the block's symmetric matrix (see "the √2" below);
 //! - `Σᵣ wᵣ ãᵣ = 0` (every variable's column of the constraint data);
-//! - `Σᵣ wᵣ b̃ᵣ < 0` without the margin terms.
+//! - `Σᵣ wᵣ b̃ᵣ < 0` without the margin terms, or `Σᵣ wᵣ b̃ᵣ = 0` with a nonzero
+//!   block on a strict cone (the alternative for strict LMIs).
 //!
 //! Then every `x` fails: for a feasible `x` every row's slack `s̃ᵣ(x) = b̃ᵣ − ãᵣᵀx` is
-//! an entry of a constraint matrix that holds, so `0 ≤ Σ wᵣs̃ᵣ(x) = Σ wᵣb̃ᵣ < 0`.
+//! an entry of a constraint matrix that holds, so `0 ≤ Σ wᵣs̃ᵣ(x) = Σ wᵣb̃ᵣ`, and the
+//! inequality is strict when a strict cone's `W ⪰ 0` is nonzero (`⟨W, S⟩ > 0` for
+//! `S ≻ 0`). The second form is what a homogeneous conflict needs (all constants
+//! zero, as in `A'P + PA < 0, P > 0` with an unstable `A`, or the paper's GMS design):
+//! its `Σ wᵣb̃ᵣ` is zero for every `w`.
 //! With the margin terms `μ·dᵢ` of strict LMIs only (`Σ wᵣ(b̃ᵣ − μdᵣ) < 0`), no `x`
 //! satisfies `sign·M(x) ⪰ μD`, but a smaller margin may be feasible:
 //! [`Claim::InfeasibleWithMargin`] (not exit code 3: the strict problem the user wrote
@@ -55,11 +60,14 @@
 //!    definite, `room` = its smallest eigenvalue), alternated with the projection until
 //!    a correction stays inside the cone.
 //!
-//!    Limitation: a certificate that must be singular (a block on a proper face of the
-//!    cone, e.g. the rank-one dual of a Lyapunov decay-rate LMI with one unstable mode)
-//!    is not repaired: the inward floor makes it definite, and the correction cannot
-//!    then stay in the cone. Such outcomes get the bound `R` only. Repairing them needs
-//!    the correction parametrised on the face (`W = V S Vᵀ`, exact in `S`).
+//!    A certificate that must be singular (a block on a proper face of the cone:
+//!    the rank-one dual of a Lyapunov LMI with one unstable mode, or a conflict on a
+//!    principal submatrix) cannot be repaired this way: the inward floor makes it
+//!    definite, and no correction then stays in the cone. When every floor fails,
+//!    steps 2–4 run again on the face of the cone that the solver's `W` spans
+//!    ([`face`]): `W = V S Vᵀ` with `V` fixed and exact, `S` the unknown, the reduced
+//!    rows formed exactly; the result is expanded to the original rows and checked
+//!    there again.
 //! 3. The residual `r = Σwᵣãᵣ` of the rounded `w` is formed exactly and cancelled
 //!    exactly on a set of basic rows (chosen by complete pivoting in floating point):
 //!    the square system is solved by fraction-free (Bareiss) elimination, giving
@@ -99,6 +107,8 @@ use crate::conic::{Cone, ConicProblem};
 use crate::proof::{self, ProofMethod};
 use crate::solve::{Certificate, RawSolution};
 use crate::svec;
+
+mod face;
 
 /// Relative cone violation allowed in an unboundedness ray.
 pub const RAY_TOL: f64 = 1e-6;
@@ -167,6 +177,9 @@ pub struct ExactRepair {
     pub basic_rows: usize,
     /// Why it did not prove infeasibility, or what it proved.
     pub note: String,
+    /// When proved: the constraints (source order) whose exact multipliers are
+    /// nonzero. The certificate involves only these, so they alone are infeasible.
+    pub support: Vec<String>,
     /// Wall-clock seconds of the whole [`certify`] call.
     pub seconds: f64,
 }
@@ -396,6 +409,8 @@ struct Data {
     n_vars: usize,
     rows: Vec<Row>,
     cones: Vec<(Cone, Range<usize>)>,
+    /// Per cone: compiled from a strict LMI (its rows carry the margin terms).
+    strict: Vec<bool>,
 }
 
 fn coefficient(e: &LinExpr, col: usize) -> Option<f64> {
@@ -526,7 +541,31 @@ impl Data {
             n_vars: conic.n_vars,
             rows,
             cones: conic.cones.iter().copied().zip(ranges).collect(),
+            strict: prov.cones.iter().map(|c| c.margin.is_some()).collect(),
         })
+    }
+
+    /// What exact multipliers `N` (cone membership shown separately, every column
+    /// cancelled) prove: `Some(false)` infeasible, `Some(true)` infeasible with the
+    /// margin terms only, `None` nothing. With `v₀ = Σ Nᵣb̃ᵣ`, a feasible `x` gives
+    /// `v₀ = Σ Nᵣs̃ᵣ(x) = Σ_cones ⟨W, S(x)⟩ ≥ 0`, and `> 0` when a strict cone's `W ⪰ 0`
+    /// is nonzero (its `S(x) ≻ 0`). So `v₀ < 0`, or `v₀ = 0` with a nonzero strict
+    /// block (the alternative for strict LMIs, which a homogeneous conflict needs:
+    /// its `b̃` is zero), excludes every `x`; with the margin terms, `Σ Nᵣ(b̃ᵣ − μdᵣ) < 0`
+    /// excludes the points that satisfy the strict LMIs with their margins.
+    fn verdict(&self, ex: &ExData, num: &[Dy]) -> Option<bool> {
+        let (value0, value) = ex.values(num);
+        let strict_nonzero = self
+            .cones
+            .iter()
+            .zip(&self.strict)
+            .any(|((_, rows), &strict)| strict && num[rows.clone()].iter().any(|v| !v.is_zero()));
+        match value0.sign() {
+            Sign::Minus => Some(false),
+            Sign::NoSign if strict_nonzero => Some(false),
+            _ if value.sign() == Sign::Minus => Some(true),
+            _ => None,
+        }
     }
 
     fn b_mu(&self, r: usize) -> f64 {
@@ -960,8 +999,8 @@ fn bareiss_solve(n: usize, mut a: Vec<Vec<BigInt>>) -> Option<(Vec<BigInt>, BigI
 
 /// The exact outcome of one attempt.
 enum Exact {
-    /// `(needs_margin, basic rows)`.
-    Proved(bool, usize),
+    /// `(needs_margin, basic rows, the exact numerators N)`.
+    Proved(bool, usize, Vec<Dy>),
     Failed(String, usize),
 }
 
@@ -1016,27 +1055,79 @@ fn prove_block(n: usize, num: &[Dy]) -> Result<(), String> {
     }
 }
 
-/// Steps 3 and 4 on the rounded `w`.
-fn exact_repair(data: &Data, w: &[f64], sup: &[(usize, f64)]) -> Exact {
+/// The rows of a [`Data`] in exact dyadic numbers: `b`, the margin term `μ·dᵢ` (zero
+/// when absent) and the terms. The face reduction ([`face`]) builds these directly;
+/// [`ExData::of`] reads them off the `f64` data exactly.
+#[derive(Clone, Debug)]
+struct ExRow {
+    b: Dy,
+    m: Dy,
+    terms: Vec<(usize, Dy)>,
+}
+
+#[derive(Clone, Debug)]
+struct ExData {
+    rows: Vec<ExRow>,
+}
+
+impl ExData {
+    /// `None` when a number is not finite.
+    fn of(data: &Data) -> Option<ExData> {
+        let mut rows = Vec::with_capacity(data.rows.len());
+        for row in &data.rows {
+            let m = match row.margin {
+                Some((mu, d)) => Dy::of(mu)?.mul(&Dy::of(d)?),
+                None => Dy::zero(),
+            };
+            let terms = row
+                .terms
+                .iter()
+                .map(|&(c, a)| Some((c, Dy::of(a)?)))
+                .collect::<Option<Vec<_>>>()?;
+            rows.push(ExRow {
+                b: Dy::of(row.b)?,
+                m,
+                terms,
+            });
+        }
+        Some(ExData { rows })
+    }
+
+    /// `Σ Nᵣ ãᵣ` for every variable.
+    fn columns(&self, n_vars: usize, num: &[Dy]) -> Vec<Dy> {
+        let mut col = vec![Dy::zero(); n_vars];
+        for (row, nr) in self.rows.iter().zip(num) {
+            for (c, a) in &row.terms {
+                col[*c] = col[*c].add(&a.mul(nr));
+            }
+        }
+        col
+    }
+
+    /// `(Σ Nᵣ b̃ᵣ, Σ Nᵣ (b̃ᵣ − μdᵣ))`.
+    fn values(&self, num: &[Dy]) -> (Dy, Dy) {
+        let mut value0 = Dy::zero();
+        let mut value = Dy::zero();
+        for (row, nr) in self.rows.iter().zip(num) {
+            let t = row.b.mul(nr);
+            value0 = value0.add(&t);
+            value = value.add(&t).sub(&row.m.mul(nr));
+        }
+        (value0, value)
+    }
+}
+
+/// Steps 3 and 4 on the rounded `w`: `data` (the `f64` rows, for the pivots) and `ex`
+/// (the same rows exactly). `Proved` carries the exact numerators `N = D·w_exact`.
+fn exact_repair(data: &Data, ex: &ExData, w: &[f64], sup: &[(usize, f64)]) -> Exact {
     let fail = |why: &str, rho| Exact::Failed(why.to_string(), rho);
     let Some(wd) = w.iter().map(|&v| Dy::of(v)).collect::<Option<Vec<_>>>() else {
         return fail("not finite", 0);
     };
     let n = data.n_vars;
     // r = Σ wᵣ ãᵣ exactly.
-    let mut r = vec![Dy::zero(); n];
-    let mut a_dy: Vec<Vec<(usize, Dy)>> = Vec::with_capacity(data.rows.len());
-    for (row, wr) in data.rows.iter().zip(&wd) {
-        let mut terms = Vec::with_capacity(row.terms.len());
-        for &(c, a) in &row.terms {
-            let Some(ad) = Dy::of(a) else {
-                return fail("not finite", 0);
-            };
-            r[c] = r[c].add(&ad.mul(wr));
-            terms.push((c, ad));
-        }
-        a_dy.push(terms);
-    }
+    let r = ex.columns(n, &wd);
+    let a_dy: Vec<&Vec<(usize, Dy)>> = ex.rows.iter().map(|row| &row.terms).collect();
     // Basic rows by complete pivoting on the room-scaled data.
     let piv = pivots(scaled_matrix(data, sup), n, sup.len());
     let rho = piv.len();
@@ -1060,7 +1151,7 @@ fn exact_repair(data: &Data, w: &[f64], sup: &[(usize, f64)]) -> Exact {
             eq_of[*k] = t;
         }
         for &row in &basic {
-            for (c, a) in &a_dy[row] {
+            for (c, a) in a_dy[row] {
                 if eq_of[*c] != usize::MAX {
                     eqs[eq_of[*c]].1[pos[row]] = a.clone();
                 }
@@ -1081,35 +1172,12 @@ fn exact_repair(data: &Data, w: &[f64], sup: &[(usize, f64)]) -> Exact {
         });
     }
     // Σ Nᵣ ãᵣ = 0 for every variable.
-    let mut col = vec![Dy::zero(); n];
-    for (terms, nr) in a_dy.iter().zip(&num) {
-        for (c, a) in terms {
-            col[*c] = col[*c].add(&a.mul(nr));
-        }
-    }
-    if col.iter().any(|v| !v.is_zero()) {
+    if ex.columns(n, &num).iter().any(|v| !v.is_zero()) {
         return fail("the repaired certificate does not cancel every column", rho);
     }
-    // Σ Nᵣ b̃ᵣ, without and with the margin terms.
-    let mut value0 = Dy::zero();
-    let mut value = Dy::zero();
-    for (row, nr) in data.rows.iter().zip(&num) {
-        let Some(b) = Dy::of(row.b) else {
-            return fail("not finite", rho);
-        };
-        let t = b.mul(nr);
-        value0 = value0.add(&t);
-        value = value.add(&t);
-        if let Some((mu, dd)) = row.margin {
-            let (Some(mu), Some(dd)) = (Dy::of(mu), Dy::of(dd)) else {
-                return fail("not finite", rho);
-            };
-            value = value.sub(&mu.mul(&dd).mul(nr));
-        }
-    }
-    if value.sign() != Sign::Minus {
+    let Some(needs_margin) = data.verdict(ex, &num) else {
         return fail("b'w is not negative after the repair", rho);
-    }
+    };
     // The cone.
     for (cone, rows) in &data.cones {
         match *cone {
@@ -1126,7 +1194,7 @@ fn exact_repair(data: &Data, w: &[f64], sup: &[(usize, f64)]) -> Exact {
             }
         }
     }
-    Exact::Proved(value0.sign() != Sign::Minus, rho)
+    Exact::Proved(needs_margin, rho, num)
 }
 
 // ---------------------------------------------------------------------------
@@ -1201,6 +1269,72 @@ fn radius(data: &Data, w: &[f64]) -> (f64, bool) {
     (if r.is_nan() { 0.0 } else { r }, up0 < 0.0)
 }
 
+/// Step 2: alternates the correction with the (inward) projection until a correction
+/// keeps every supported row inside its cone (at most [`ROUNDS`] rounds); the support
+/// when it did.
+fn float_correction(data: &Data, w: &mut Vec<f64>, floor: f64) -> Option<Vec<(usize, f64)>> {
+    for _ in 0..ROUNDS {
+        let sup = support(data, w)?;
+        let before = w.clone();
+        if !correct(data, w, &sup) {
+            return None;
+        }
+        match support(data, w) {
+            Some(after) if after.len() == sup.len() => return Some(after),
+            Some(_) => {}
+            None => return None,
+        }
+        // Pushed out of the cone: project again (inward) and retry.
+        if project(data, w, floor).is_none() {
+            *w = before;
+            return None;
+        }
+    }
+    None
+}
+
+/// The exact conditions on multipliers rebuilt from a face ([`face::Face::expand`]),
+/// on the original rows: every column cancels, `Σ Nᵣ(b̃ᵣ − μdᵣ) < 0`, nonnegative rows
+/// are `≥ 0`. The `Psd` blocks are `V S Vᵀ` with `S` proved PSD on the face, so they
+
+/// The names of the original constraints with a nonzero exact multiplier, in source
+/// order, each once.
+fn support_names(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    data: &Data,
+    num: &[Dy],
+) -> Vec<String> {
+    let mut used: Vec<usize> = data
+        .cones
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, rows))| num[rows.clone()].iter().any(|v| !v.is_zero()))
+        .map(|(k, _)| compiled.provenance.cones[k].original)
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    used.iter()
+        .filter_map(|&i| problem.constraints.get(i).map(|c| c.name.clone()))
+        .collect()
+}
+
+/// are PSD by construction. `Ok(needs_margin)`.
+fn check_expanded(data: &Data, ex: &ExData, num: &[Dy]) -> Result<bool, String> {
+    if ex.columns(data.n_vars, num).iter().any(|v| !v.is_zero()) {
+        return Err("the expanded certificate does not cancel every column".into());
+    }
+    for (cone, rows) in &data.cones {
+        if let Cone::Nonneg(_) = cone
+            && num[rows.clone()].iter().any(|v| v.sign() == Sign::Minus)
+        {
+            return Err("a nonnegative multiplier is negative".into());
+        }
+    }
+    data.verdict(ex, num)
+        .ok_or_else(|| "b'w is not negative".into())
+}
+
 // ---------------------------------------------------------------------------
 
 fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> CertificateCheck {
@@ -1220,6 +1354,7 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
         tries: 0,
         basic_rows: 0,
         note: String::new(),
+        support: Vec::new(),
         seconds: 0.0,
     };
     let finish = |mut check: CertificateCheck, mut repair: ExactRepair| {
@@ -1256,6 +1391,17 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
     }
     let mut best_radius = (0.0, false);
     let mut reported: Option<Vec<f64>> = None;
+    let exact = ExData::of(&data);
+    let proved = |check: &mut CertificateCheck, needs_margin: bool| {
+        check.claim = if needs_margin {
+            Claim::InfeasibleWithMargin
+        } else {
+            Claim::Infeasible
+        };
+        check.valid = !needs_margin;
+        check.needs_margin = needs_margin;
+        check.radius = f64::INFINITY;
+    };
     for (t, &floor) in FLOORS.iter().enumerate() {
         let mut w = w0.clone();
         if project(&data, &mut w, floor).is_none() {
@@ -1269,48 +1415,23 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
             }
             reported = Some(w.clone());
         }
-        if !small {
+        let Some(ex) = exact.as_ref().filter(|_| small) else {
             break;
-        }
+        };
         repair.tries = t + 1;
-        // Step 2: alternate the correction with the projection until a correction
-        // keeps every supported row inside its cone (at most ROUNDS rounds).
-        let mut sup = Vec::new();
-        let mut inside = false;
-        for _ in 0..ROUNDS {
-            let Some(s) = support(&data, &w) else { break };
-            sup = s;
-            let before = w.clone();
-            if !correct(&data, &mut w, &sup) {
-                break;
-            }
-            match support(&data, &w) {
-                Some(after) if after.len() == sup.len() => {
-                    sup = after;
-                    inside = true;
-                    break;
-                }
-                Some(_) => {}
-                None => break,
-            }
-            // Pushed out of the cone: project again (inward) and retry.
-            if project(&data, &mut w, floor).is_none() {
-                w = before;
-                break;
-            }
-        }
-        if !inside {
+        let Some(sup) = float_correction(&data, &mut w, floor) else {
             repair.note = "the floating-point correction did not stay in the dual cone".into();
             continue;
-        }
+        };
         let rad = radius(&data, &w);
         if rad.0 > best_radius.0 {
             best_radius = rad;
         }
         // Steps 3 and 4.
-        match exact_repair(&data, &w, &sup) {
-            Exact::Proved(needs_margin, rho) => {
+        match exact_repair(&data, ex, &w, &sup) {
+            Exact::Proved(needs_margin, rho, num) => {
                 repair.proved = true;
+                repair.support = support_names(problem, compiled, &data, &num);
                 repair.basic_rows = rho;
                 repair.note = format!(
                     "exact certificate (inward floor {floor:e}, {rho} basic rows){}",
@@ -1320,20 +1441,60 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
                         ""
                     }
                 );
-                check.claim = if needs_margin {
-                    Claim::InfeasibleWithMargin
-                } else {
-                    Claim::Infeasible
-                };
-                check.valid = !needs_margin;
-                check.needs_margin = needs_margin;
-                check.radius = f64::INFINITY;
+                proved(&mut check, needs_margin);
                 reported = Some(w);
                 break;
             }
             Exact::Failed(why, rho) => {
                 repair.basic_rows = rho;
                 repair.note = why;
+            }
+        }
+    }
+    // A certificate that must be singular: the same steps on a face of the cone.
+    if let (false, true, Some(ex)) = (repair.proved, small, exact.as_ref()) {
+        let mut w = w0.clone();
+        if project(&data, &mut w, 0.0).is_some() {
+            'faces: for &theta in face::THRESHOLDS.iter() {
+                let Some(f) = face::Face::build(&data, ex, &w, theta) else {
+                    continue;
+                };
+                for &floor in FLOORS.iter() {
+                    repair.tries += 1;
+                    let mut s = f.w.clone();
+                    if project(&f.data, &mut s, floor).is_none() {
+                        continue;
+                    }
+                    let Some(sup) = float_correction(&f.data, &mut s, floor) else {
+                        continue;
+                    };
+                    let Exact::Proved(_, rho, num) = exact_repair(&f.data, &f.exact, &s, &sup)
+                    else {
+                        continue;
+                    };
+                    // The face's certificate in the original rows, checked there again.
+                    let full = f.expand(&num);
+                    let Ok(needs_margin) = check_expanded(&data, ex, &full) else {
+                        continue;
+                    };
+                    repair.proved = true;
+                    repair.support = support_names(problem, compiled, &data, &full);
+                    repair.basic_rows = rho;
+                    repair.note = format!(
+                        "exact certificate on a face of the dual cone ({} of {} multipliers \
+                         free, threshold {theta:e}, inward floor {floor:e}, {rho} basic rows){}",
+                        f.data.rows.len(),
+                        data.rows.len(),
+                        if needs_margin {
+                            "; b'w < 0 only with the margin terms"
+                        } else {
+                            ""
+                        }
+                    );
+                    proved(&mut check, needs_margin);
+                    reported = Some(f.expand_f64(&s));
+                    break 'faces;
+                }
             }
         }
     }
@@ -1427,11 +1588,24 @@ mod tests {
     #[test]
     fn margins_are_told_apart() {
         // x > 0 and x ≤ 0: compiled x ≥ μ, −x ≥ 0; w = (1, 1) cancels x and gives
-        // Σwb̃ = 0 without the margin, −μ with it (hand derivation).
+        // Σwb̃ = 0 with the strict row's multiplier nonzero: infeasible for every
+        // margin (hand derivation: x > 0 and x ≤ 0 contradict each other).
         let mut b = Builder::new("strict.lmi");
         let x = b.scalar("x", 1);
         b.constraint("pos", 2, Relation::Psd, true, vec![vec![v(x, 1.0)]]);
         b.nsd("neg", 3, vec![vec![v(x, 1.0)]]);
+        let p = b.build();
+        let c = compiled(&p);
+        let chk = certify(&p, &c, &raw_with(vec![1.0, 1.0])).unwrap();
+        assert_eq!(chk.claim, Claim::Infeasible, "{chk:?}");
+        assert!(chk.valid && !chk.needs_margin);
+
+        // x > 0 and x ≤ 1e-12: x = 5e-13 satisfies both (hand derivation), but not
+        // x ≥ μ = 1e-6: w = (1, 1) gives Σwb̃ = 1e-12 > 0 and Σw(b̃ − μd) < 0.
+        let mut b = Builder::new("strict.lmi");
+        let x = b.scalar("x", 1);
+        b.constraint("pos", 2, Relation::Psd, true, vec![vec![v(x, 1.0)]]);
+        b.psd("le", 3, vec![vec![lin(1e-12, &[(x, -1.0)])]]);
         let p = b.build();
         let c = compiled(&p);
         let chk = certify(&p, &c, &raw_with(vec![1.0, 1.0])).unwrap();
