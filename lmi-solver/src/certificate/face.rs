@@ -230,16 +230,34 @@ fn basis(n: usize, w: &[f64], theta: f64) -> Option<Option<(Vec<f64>, usize, Vec
             .collect();
         return Some(Some((v, kk, s0)));
     }
+    // Each eigenvector scaled to largest entry exactly 1 and rounded to multiples of
+    // 2^-30: entries equal up to rounding become equal, tiny ones zero, so a face
+    // whose exact certificate has structured rows (e.g. the rank-one [1, 1; 1, 1])
+    // contains it exactly. Soundness does not depend on this (module docs).
     let k = keep.len();
+    let grid = 2f64.powi(30);
     let mut v = vec![0.0; n * k];
+    let mut s0 = Vec::with_capacity(svec::tri_len(k));
+    let mut scale = vec![1.0; k];
     for (p, &e) in keep.iter().enumerate() {
+        let big = (0..kk)
+            .map(|a| u[(a, e)])
+            .fold(0.0f64, |m, x| if x.abs() > m.abs() { x } else { m });
+        if big == 0.0 || !big.is_finite() {
+            return Some(None);
+        }
+        scale[p] = big;
         for (a, &i) in idx.iter().enumerate() {
-            v[i * k + p] = u[(a, e)];
+            v[i * k + p] = (u[(a, e)] / big * grid).round() / grid;
         }
     }
-    let s0 = svec::order(k)
-        .map(|(p, q)| if p == q { s[keep[p]] } else { 0.0 })
-        .collect();
+    for (p, q) in svec::order(k) {
+        s0.push(if p == q {
+            s[keep[p]] * scale[p] * scale[p]
+        } else {
+            0.0
+        });
+    }
     Some(Some((v, k, s0)))
 }
 

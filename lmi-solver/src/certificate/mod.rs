@@ -1296,6 +1296,21 @@ fn float_correction(data: &Data, w: &mut Vec<f64>, floor: f64) -> Option<Vec<(us
 /// The exact conditions on multipliers rebuilt from a face ([`face::Face::expand`]),
 /// on the original rows: every column cancels, `Σ Nᵣ(b̃ᵣ − μdᵣ) < 0`, nonnegative rows
 /// are `≥ 0`. The `Psd` blocks are `V S Vᵀ` with `S` proved PSD on the face, so they
+/// are PSD by construction. `Ok(needs_margin)`.
+fn check_expanded(data: &Data, ex: &ExData, num: &[Dy]) -> Result<bool, String> {
+    if ex.columns(data.n_vars, num).iter().any(|v| !v.is_zero()) {
+        return Err("the expanded certificate does not cancel every column".into());
+    }
+    for (cone, rows) in &data.cones {
+        if let Cone::Nonneg(_) = cone
+            && num[rows.clone()].iter().any(|v| v.sign() == Sign::Minus)
+        {
+            return Err("a nonnegative multiplier is negative".into());
+        }
+    }
+    data.verdict(ex, num)
+        .ok_or_else(|| "b'w is not negative".into())
+}
 
 /// The names of the original constraints with a nonzero exact multiplier, in source
 /// order, each once.
@@ -1317,22 +1332,6 @@ fn support_names(
     used.iter()
         .filter_map(|&i| problem.constraints.get(i).map(|c| c.name.clone()))
         .collect()
-}
-
-/// are PSD by construction. `Ok(needs_margin)`.
-fn check_expanded(data: &Data, ex: &ExData, num: &[Dy]) -> Result<bool, String> {
-    if ex.columns(data.n_vars, num).iter().any(|v| !v.is_zero()) {
-        return Err("the expanded certificate does not cancel every column".into());
-    }
-    for (cone, rows) in &data.cones {
-        if let Cone::Nonneg(_) = cone
-            && num[rows.clone()].iter().any(|v| v.sign() == Sign::Minus)
-        {
-            return Err("a nonnegative multiplier is negative".into());
-        }
-    }
-    data.verdict(ex, num)
-        .ok_or_else(|| "b'w is not negative".into())
 }
 
 // ---------------------------------------------------------------------------
