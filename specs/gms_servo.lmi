@@ -24,7 +24,14 @@
 //
 // Data: Section 5 (N = 1, m = 1, b = 0.4, gamma = 1e5, delta = sqrt(1e5), ks = 5,
 // r = 10, r_o = 20, zeta_o = 10, Lambda = 1e10); alpha = (1, 1, 1) (not printed).
-// INFEASIBLE here and for any r <= 296.2 (docs/gms/infeasibility.md); r = 2000 verifies.
+// INFEASIBLE here and for any r <= 296.2 (docs/gms/infeasibility.md): with psi =
+// Gamma/Delta - b/m and kappa = iota/pi, (25)-(27), (42) and (45) require
+// (psi - kappa/m)(psi + b/m - r) < r(b + kappa)/m with kappa < m*r_o - b, and here the
+// left side is >= 90 713, the right side < 200. `lmi solve` proves it (exit 3, exact
+// certificate) and names the conflict lyap, spr25, spr2627, obs_disk, pos_disk.
+// Feasible variants: r = 2000 verifies and is shown optimal (7486.36); r = 400 gets a
+// verified design (17 991.6) that is not shown optimal (the audit brackets the optimum
+// in [7177.169, 7184.263]).
 
 param N = 1;
 param m = 1;

@@ -74,11 +74,45 @@ fn assert_never_verified(params: &[lmi_dsl::ParamSource], what: &str) {
     }
 }
 
+/// The paper's data, for every weight Λ (which multiplies only the u_z rows, so the
+/// verdict must not depend on it): proved infeasible (exit 3) by an exact
+/// certificate that does not rest on the margins, with a named conflict that contains
+/// the pieces of the hand derivation: (25) `spr25`, (26)-(27) `spr2627`, the pole
+/// disk (45) `pos_disk` and the observer disk (42) `obs_disk` (P~ > 0 is implied by
+/// the pole disk, so `lyap` may or may not be kept by the deletion filter).
 #[test]
-fn the_paper_data_is_never_verified_whatever_lambda() {
-    assert_never_verified(&[], "paper data");
-    for lambda in ["1", "1e5", "1e10"] {
-        assert_never_verified(&[set("Lambda", lambda)], &format!("Lambda = {lambda}"));
+fn the_paper_data_is_proved_infeasible_whatever_lambda() {
+    let cases: [(&str, Vec<lmi_dsl::ParamSource>); 4] = [
+        ("paper data", vec![]),
+        ("Lambda = 1", vec![set("Lambda", "1")]),
+        ("Lambda = 1e5", vec![set("Lambda", "1e5")]),
+        ("Lambda = 1e10", vec![set("Lambda", "1e10")]),
+    ];
+    for (what, params) in cases {
+        assert_never_verified(&params, what);
+        let run = solve("specs/gms_servo.lmi", &params, &[]);
+        assert_eq!(run.exit_code(), 3, "{what}");
+        let c = run
+            .outcome
+            .certificate_check
+            .as_ref()
+            .expect("a certificate");
+        assert_eq!(
+            c.claim,
+            lmi_solver::certificate::Claim::Infeasible,
+            "{what}: {c:?}"
+        );
+        assert!(c.valid && !c.needs_margin, "{what}: {c:?}");
+        let conflict =
+            lmi::explain::conflict(run.compilation.problem.as_ref().unwrap(), &run.settings);
+        assert!(conflict.confirmed, "{what}: {conflict:?}");
+        for name in ["spr25", "spr2627", "obs_disk", "pos_disk"] {
+            assert!(
+                conflict.names.iter().any(|n| n == name),
+                "{what}: `{name}` missing from {:?}",
+                conflict.names
+            );
+        }
     }
 }
 

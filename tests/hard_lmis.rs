@@ -5,6 +5,7 @@ mod common;
 
 use common::solve;
 use lmi_solver::Verdict;
+use lmi_solver::strategy::Pass;
 
 /// `specs/gms_servo.lmi` mixes stiffness 1e5, Λ = 1e10 and the SPR equalities
 /// (26)-(27), whose terms span ten orders of magnitude. At the feasible variant r = 2000
@@ -16,16 +17,30 @@ use lmi_solver::Verdict;
 #[test]
 fn gms_servo_verifies_only_with_exact_elimination_and_rescaling() {
     let r = [common::set("r", "2000")];
+    // No direct solve of the problem verifies; a verified point, if any, comes only
+    // from the margin problem or the objective bisection, which claim no optimality.
+    let direct_verified = |run: &lmi::pipeline::Run| {
+        run.outcome
+            .strategy
+            .attempts
+            .iter()
+            .filter(|a| !matches!(a.pass, Pass::Margin | Pass::Bisection))
+            .any(|a| a.verified)
+    };
     let kept = solve("specs/gms_servo.lmi", &r, &["eliminate=false"]);
     assert!(
-        !kept.outcome.verified(),
+        !direct_verified(&kept),
         "the solve with equalities was expected to fail"
     );
+    if kept.outcome.verified() {
+        let chosen = kept.outcome.strategy.chosen();
+        assert!(matches!(chosen.pass, Pass::Margin | Pass::Bisection) && !chosen.optimal());
+    }
     let ratio = kept.outcome.strategy.compiled_ranges.a_ratio();
     assert!(ratio > 1e10, "coefficient range {ratio:e}");
     let unscaled = solve("specs/gms_servo.lmi", &r, &["scaling=none"]);
     assert!(
-        !unscaled.outcome.verified(),
+        !direct_verified(&unscaled),
         "the unscaled solve was expected to fail"
     );
     // Elimination removes the 1e10 weights from the solver's data.
@@ -61,7 +76,7 @@ fn gms_servo_verifies_only_with_exact_elimination_and_rescaling() {
     );
     // The attempt that is reported solved the rescaled problem.
     let chosen = scaled.outcome.strategy.chosen();
-    assert_ne!(chosen.pass, lmi_solver::strategy::Pass::Unscaled);
+    assert_ne!(chosen.pass, Pass::Unscaled);
 }
 
 /// `specs/statefb_decay_hinf.lmi` (double integrator, w₁ enters with u, z = (x₁, u)).

@@ -457,7 +457,18 @@ fn measure(design: Design, name: &str, v: &Value, reference: f64) -> Measured {
         .centring
         .as_ref()
         .expect("centre > 0: centring is reported");
-    let optimum = centring.optimum;
+    // The optimum the design stands on: the pre-centring optimum, or, when neither it
+    // nor its centred point verified and the strategy fell back to the margin problem
+    // or the objective bisection, the reported design's own objective.
+    let fallback = matches!(
+        strategy.chosen().pass,
+        lmi_solver::strategy::Pass::Margin | lmi_solver::strategy::Pass::Bisection
+    );
+    let optimum = if fallback {
+        objective
+    } else {
+        centring.optimum
+    };
     let rel = design.norm_of(optimum) / reference - 1.0;
     let mut fails = Vec::new();
     if !at_most(rel.abs(), TOL) {

@@ -23,11 +23,17 @@ const TOL: f64 = 1e-5;
 /// ill-conditioned optima (cond of the Lyapunov matrix near 1e12) where Clarabel stops
 /// short or the strict LMI ends violated by ~1e-8 relative. The test fails when an entry
 /// passes (then remove it) or gets worse.
+///
+/// n8, n12 and n15 were unverified optima (|rel| 4.6e-5, 6.5e-6, 3.2e-4). Since issue 13
+/// their direct solves still do not verify, and the strategy reports a verified design
+/// from the margin problem and the bisection on the objective instead
+/// (`lmi-solver/src/strategy.rs`, steps 5-6), which stops farther from the optimum
+/// (measured 1.53e-4, 9.13e-5, 4.08e-3): a verified design, not shown optimal.
 const HARD: &[(&str, f64, bool)] = &[
-    ("rand_dgkf_n8", 4.6e-5, false),
+    ("rand_dgkf_n8", 1.6e-4, true),
     ("rand_dgkf_n10", 2.2e-5, true),
-    ("rand_dgkf_n12", 6.5e-6, false),
-    ("rand_dgkf_n15", 3.2e-4, false),
+    ("rand_dgkf_n12", 9.2e-5, true),
+    ("rand_dgkf_n15", 4.1e-3, true),
 ];
 
 fn plant(name: &str) -> Value {

@@ -13,7 +13,23 @@
 //! 3. when every attempt so far stalled (`AlmostSolved`, `InsufficientProgress`,
 //!    `NumericalError`, `MaxIterations`): the same scaled forms again, the solution
 //!    pass first, with the duality-gap tolerances relaxed by [`RELAX_GAP`];
-//! 4. when none is accepted: the **unscaled** problem (and, if it stalls, relaxed).
+//! 4. when none is accepted: the **unscaled** problem (and, if it stalls, relaxed);
+//! 5. when none is accepted and the problem has strict constraints: the **margin
+//!    problem** ([`margin_problem`]: the objective dropped, the strict margin
+//!    maximised, bounded by `t ≤ 1`). It is well posed where the original stalls near
+//!    infeasibility: its point, when it verifies, is a feasible design (no optimality
+//!    evidence for the user's objective); when it does not, its dual is checked
+//!    exactly as a certificate of infeasibility (this is how the paper's GMS data,
+//!    on which Clarabel stalls for `Λ = 1`, is proved infeasible);
+//! 6. when the best verified point is still not shown optimal: **bisection on the
+//!    objective** ([`bisect_objective`]) over objective-bounded margin problems; the
+//!    best verified probe is reported with the lowest bound that gave none, which is a
+//!    search bound, not a proved lower bound (so no optimality is claimed).
+//!
+//! With centring requested (below), a verified margin point is only a fallback:
+//! centring from the best attempt comes first (it stays within its allowance of the
+//! best optimum found), and only when it yields no verified design are the margin
+//! point and the bisection from it reported.
 //!
 //! Relaxed attempts: interior-point methods on badly conditioned LMIs often stall in
 //! the last digits of the gap while the point is already feasible. The verification
@@ -57,6 +73,12 @@ pub enum Pass {
     Solution,
     /// As compiled.
     Unscaled,
+    /// The margin problem (no objective, the strict margin maximised; see
+    /// [`margin_problem`]), when no other attempt was accepted.
+    Margin,
+    /// Bisection on the objective over objective-bounded margin problems
+    /// ([`centring_problem`]), when the best verified point is not shown optimal.
+    Bisection,
 }
 
 impl Pass {
@@ -66,6 +88,8 @@ impl Pass {
             Pass::Data => "data",
             Pass::Solution => "solution",
             Pass::Unscaled => "unscaled",
+            Pass::Margin => "margin",
+            Pass::Bisection => "bisection",
         }
     }
 }
@@ -96,6 +120,10 @@ pub struct Attempt {
     /// Smallest and largest variable factor and congruence factor (`None`: identity).
     pub dx_range: Option<(f64, f64)>,
     pub t_range: Option<(f64, f64)>,
+    /// The margin pass: the largest extra margin `t` found (`M ⪰ (μ + t)·D`).
+    pub margin_gain: Option<f64>,
+    /// The bisection: `(probes, lowest bound without a verified point, user sense)`.
+    pub bisection: Option<(usize, f64)>,
 }
 
 impl Attempt {
@@ -111,10 +139,10 @@ impl Attempt {
         verify::OPTIMALITY_REL_TOL * if self.relaxed { RELAX_GAP } else { 1.0 }
     }
 
-    /// Ordering of attempts, best last: verified, then optimality evidence, then a
-    /// valid certificate, then the solver's class (solved before failed), then the
-    /// smallest violation.
-    pub fn rank(&self) -> (u8, u8, u8, u8, f64) {
+    /// Ordering of attempts, best last: verified, then optimality evidence, then
+    /// (among verified points) the lower objective, then a valid certificate, then the
+    /// solver's class (solved before failed), then the smallest violation.
+    pub fn rank(&self) -> (u8, u8, f64, u8, u8, f64) {
         let class = match self.status.class() {
             StatusClass::Solved => 2,
             StatusClass::Infeasible | StatusClass::Unbounded => 1,
@@ -126,9 +154,14 @@ impl Attempt {
             Some(_) => 0.0,
             None => f64::NEG_INFINITY,
         };
+        let lower = match &self.optimality {
+            Some(o) if self.verified && o.primal.is_finite() => -o.primal,
+            _ => 0.0,
+        };
         (
             u8::from(self.verified),
             u8::from(self.verified && self.optimal()),
+            lower,
             u8::from(self.certificate_valid == Some(true)),
             class,
             by,
@@ -193,6 +226,22 @@ impl Strategy {
         for (k, a) in self.attempts.iter().enumerate() {
             let what = match a.pass {
                 Pass::Unscaled => "unscaled".to_string(),
+                Pass::Bisection => format!(
+                    "bisection on the objective ({} objective-bounded margin problems{})",
+                    a.bisection.map_or(0, |b| b.0),
+                    a.bisection.map_or(String::new(), |b| format!(
+                        "; none verified with the objective bounded by {} (a search bound, \
+                         not a proved lower bound)",
+                        crate::text::fmt_num(b.1)
+                    ))
+                ),
+                Pass::Margin => format!(
+                    "margin problem (objective dropped, strict margin maximised{})",
+                    a.margin_gain.map_or(String::new(), |t| format!(
+                        ": extra margin t = {}",
+                        crate::text::fmt_num(t)
+                    ))
+                ),
                 p => format!(
                     "scaled ({} pass: variable factors {}, congruence factors {})",
                     p.as_str(),
@@ -360,6 +409,8 @@ fn evaluate(
         a_ratio,
         dx_range,
         t_range,
+        margin_gain: None,
+        bisection: None,
     };
     Ok(Evaluated {
         raw,
@@ -480,6 +531,40 @@ pub fn solve_with_strategy(
         )?);
         relaxed_round(problem, compiled, settings, &mut tried)?;
     }
+    // With centring requested, a verified margin point is only the fallback: centring
+    // from the best (unverified) optimum comes first, and stays within its allowance
+    // of that optimum, which the margin point's objective is not.
+    let mut fallback = None;
+    if !accepted(&tried) && compiled.provenance.cones.iter().any(|o| o.margin.is_some()) {
+        let e = margin_pass(problem, compiled, settings)?;
+        let centring_first = settings.centre > 0.0
+            && e.attempt.certificate_valid != Some(true)
+            && tried.iter().any(|t| t.raw.status.has_primal_point());
+        if centring_first {
+            fallback = Some(e);
+        } else {
+            tried.push(e);
+        }
+    }
+    // The best verified point is not shown optimal: bisection on the objective (not
+    // with centring, which has its own allowance).
+    let lo = tried
+        .iter()
+        .filter(|e| e.raw.status.has_primal_point() && e.raw.obj_primal.is_finite())
+        .map(|e| e.raw.obj_primal)
+        .fold(f64::INFINITY, f64::min);
+    if problem.objective.is_some() && settings.centre == 0.0 && !accepted(&tried) {
+        let best = tried
+            .iter()
+            .filter(|e| e.attempt.verified)
+            .map(|e| e.raw.obj_primal)
+            .fold(f64::INFINITY, f64::min);
+        if best.is_finite() && lo < best {
+            if let Some(e) = bisect_objective(problem, compiled, settings, lo, best)? {
+                tried.push(e);
+            }
+        }
+    }
     let chosen = match tried.iter().position(|e| e.attempt.accept()) {
         Some(k) => k,
         None => (0..tried.len())
@@ -526,6 +611,31 @@ pub fn solve_with_strategy(
             &mut out,
         )?;
     }
+    if let Some(e) = fallback {
+        let adopt = !out.verification.as_ref().is_some_and(|v| v.verified) && e.attempt.verified;
+        let mut chosen = vec![e];
+        // Centring gave no verified design: the margin point, improved by the
+        // bisection on the objective when it finds a better verified point.
+        if adopt && problem.objective.is_some() && lo < chosen[0].raw.obj_primal {
+            let hi = chosen[0].raw.obj_primal;
+            if let Some(b) = bisect_objective(problem, compiled, settings, lo, hi)? {
+                chosen.push(b);
+            }
+        }
+        for e in chosen {
+            out.strategy.attempts.push(e.attempt.clone());
+            for (acc, t) in out.times.iter_mut().zip(e.times) {
+                *acc += t;
+            }
+            if adopt {
+                out.strategy.chosen = out.strategy.attempts.len() - 1;
+                out.raw = e.raw;
+                out.solution = e.solution;
+                out.verification = e.verification;
+                out.certificate_check = e.certificate_check;
+            }
+        }
+    }
     let t0 = std::time::Instant::now();
     if let (Some(sol), Some(v)) = (&out.solution, &mut out.verification) {
         verify::prove(problem, &sol.x, sol.exact.as_ref(), settings, v);
@@ -536,6 +646,21 @@ pub fn solve_with_strategy(
 
 /// The centring problem of the module docs: unknowns `(x, t)`, objective `−t`.
 pub fn centring_problem(conic: &ConicProblem, compiled: &Compiled, bound: f64) -> ConicProblem {
+    margin_form(conic, compiled, Some(bound))
+}
+
+/// The margin problem: unknowns `(x, t)`, every strict cone `M − (μ + t)·D ⪰ 0`,
+/// `t ≤ 1`, objective `−t` (the user's objective dropped). Always feasible when the
+/// non-strict constraints are (`t → −∞`) and bounded (`t ≤ 1`), so an interior-point
+/// method solves it where the original problem stalls. Its optimum `t* ≥ 0` gives a
+/// point with the required margin; its dual at `t* < 0` cancels every `x` column and
+/// puts weight `Σ dᵣzᵣ = 1` on the strict cones, which is a certificate of
+/// infeasibility (checked exactly like any other, [`crate::certificate`]).
+pub fn margin_problem(conic: &ConicProblem, compiled: &Compiled) -> ConicProblem {
+    margin_form(conic, compiled, None)
+}
+
+fn margin_form(conic: &ConicProblem, compiled: &Compiled, bound: Option<f64>) -> ConicProblem {
     let n = conic.n_vars;
     let t = n;
     // The extra coefficient of `t` on every diagonal row of a strict cone: `+dᵢ`
@@ -566,21 +691,279 @@ pub fn centring_problem(conic: &ConicProblem, compiled: &Compiled, bound: f64) -
         out.push_row(conic.b[r], terms);
     }
     // qᵀx ≤ bound and t ≤ 1.
-    out.push_row(
-        bound,
-        conic
-            .q
-            .iter()
-            .enumerate()
-            .filter(|(_, q)| **q != 0.0)
-            .map(|(k, &q)| (k, q)),
-    );
+    if let Some(bound) = bound {
+        out.push_row(
+            bound,
+            conic
+                .q
+                .iter()
+                .enumerate()
+                .filter(|(_, q)| **q != 0.0)
+                .map(|(k, &q)| (k, q)),
+        );
+    }
     out.push_row(1.0, [(t, 1.0)]);
     out.cones = conic.cones.clone();
-    out.cones.push(Cone::Nonneg(2));
+    out.cones
+        .push(Cone::Nonneg(1 + usize::from(bound.is_some())));
     out.q = vec![0.0; n + 1];
     out.q[t] = -1.0;
     out
+}
+
+/// The margin pass ([`margin_problem`]), as an attempt of the original problem: its
+/// point (the first `n` unknowns) verified against the original constraints, or, when
+/// it does not verify, its dual checked as a certificate of infeasibility. The point
+/// carries no optimality evidence for the user's objective.
+fn margin_pass(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    settings: &SolverSettings,
+) -> Result<Evaluated, SolveError> {
+    let conic = &compiled.conic;
+    let cp = margin_problem(conic, compiled);
+    // Two scalings: the data pass's factors of the original problem with `t` sized to
+    // its column (the margin scales dᵢ of different constraints can span many orders
+    // of magnitude, which a fresh equilibration of the margin problem then spreads
+    // over the other columns), and the equilibration of the margin problem itself.
+    let mut first = None;
+    for sc in [
+        extended_for_margin(&scale::equilibrate(conic, true), &cp),
+        scale::equilibrate(&cp, true),
+    ] {
+        let e = margin_attempt(problem, compiled, settings, &cp, &sc)?;
+        if e.attempt.verified || e.attempt.certificate_valid == Some(true) {
+            return Ok(e);
+        }
+        first.get_or_insert(e);
+    }
+    Ok(first.expect("two scalings tried"))
+}
+
+/// The data-pass scaling `sc` of the original problem extended to a margin problem
+/// `cp` ([`margin_form`]: the original rows, then the bound row `qᵀx ≤ b` when there is
+/// one, then `t ≤ 1`): `t` gets the power of two that brings its largest scaled
+/// coefficient to 1, the bound row the power of two that brings `q` to 1, the row
+/// `t ≤ 1` the inverse of `t`'s factor, and the objective `−t` is normalised.
+fn extended_for_margin(sc: &Scaling, cp: &ConicProblem) -> Scaling {
+    let mut sc = sc.clone();
+    let (n, m) = (sc.dx.len(), sc.e.len());
+    let tmax = (0..m)
+        .flat_map(|r| cp.row(r).filter(|(c, _)| *c == n).map(move |(_, a)| (r, a)))
+        .fold(0.0f64, |acc, (r, a)| acc.max((a * sc.e[r]).abs()));
+    let dt = scale::pow2(1.0 / tmax.max(f64::MIN_POSITIVE));
+    if cp.n_rows() == m + 2 {
+        let qmax = cp
+            .row(m)
+            .fold(0.0f64, |acc, (c, a)| acc.max((a * sc.dx[c]).abs()));
+        sc.e.push(scale::pow2(1.0 / qmax.max(f64::MIN_POSITIVE)));
+    }
+    sc.dx.push(dt);
+    sc.e.push(1.0 / dt);
+    sc.sigma = 1.0 / dt;
+    sc.congruence.push(None);
+    sc
+}
+
+/// One solve of the margin problem `cp` in the scaling `sc`, as an attempt.
+fn margin_attempt(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    settings: &SolverSettings,
+    cp: &ConicProblem,
+    sc: &Scaling,
+) -> Result<Evaluated, SolveError> {
+    let conic = &compiled.conic;
+    let (n, m) = (conic.n_vars, conic.n_rows());
+    let t0 = std::time::Instant::now();
+    let scaled = sc.apply(cp);
+    let a_ratio = Ranges::of(&scaled).a_ratio();
+    let raw_c = sc.unscale(cp, &solve(&scaled, settings)?);
+    let solve_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    let point = raw_c.status.has_primal_point() && raw_c.x.len() == n + 1;
+    let mut raw = raw_c.clone();
+    raw.x = if point {
+        raw_c.x[..n].to_vec()
+    } else {
+        Vec::new()
+    };
+    raw.s = raw_c.s.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
+    raw.z = raw_c.z.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
+    raw.obj_primal = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
+    raw.obj_dual = f64::NAN;
+    raw.certificate = None;
+    let margin_gain = point.then(|| raw_c.x[n]);
+    let solution = point.then(|| retrieve(problem, compiled, &raw));
+    let retrieve_s = t0.elapsed().as_secs_f64();
+    let t0 = std::time::Instant::now();
+    let reported = |raw: &RawSolution| {
+        problem
+            .objective
+            .as_ref()
+            .map(|_| conic.obj_sign * raw.obj_primal + conic.obj_const)
+    };
+    let mut verification = solution
+        .as_ref()
+        .map(|s| verify::verify(problem, &s.x, settings, reported(&raw)));
+    let mut solution = solution;
+    let mut certificate_check = None;
+    if !verification.as_ref().is_some_and(|v| v.verified) && raw.z.len() == m {
+        // The dual as a certificate of infeasibility of the original rows.
+        let b_dot_z: f64 = conic.b.iter().zip(&raw.z).map(|(b, z)| b * z).sum();
+        let mut cand = raw.clone();
+        cand.certificate = Some(crate::solve::Certificate::PrimalInfeasible { b_dot_z });
+        let chk = crate::certificate::certify_compiled(problem, compiled, &cand, settings);
+        if chk.as_ref().is_some_and(|c| c.valid) {
+            cand.status = Status::Infeasible;
+            cand.x = Vec::new();
+            cand.s = Vec::new();
+            raw = cand;
+            solution = None;
+            verification = None;
+            certificate_check = chk;
+        }
+    }
+    let optimality = problem.objective.as_ref().map(|_| OptimalityCheck {
+        primal: raw.obj_primal,
+        dual: f64::NAN,
+        residual_term: f64::NAN,
+        rel_gap: f64::INFINITY,
+        ok: false,
+    });
+    let verify_s = t0.elapsed().as_secs_f64();
+    let (dx_range, t_range) = sc.factor_ranges();
+    let attempt = Attempt {
+        pass: Pass::Margin,
+        relaxed: false,
+        status: raw_c.status,
+        iterations: raw_c.iterations,
+        solve_time_s: raw_c.solve_time_s,
+        verified: verification.as_ref().is_some_and(|v| v.verified),
+        weakest: verification.as_ref().map(|v| v.verdict),
+        certificate_valid: certificate_check.as_ref().map(|c| c.valid),
+        optimality: solution.as_ref().and(optimality),
+        a_ratio,
+        dx_range,
+        t_range,
+        margin_gain,
+        bisection: None,
+    };
+    Ok(Evaluated {
+        raw,
+        solution,
+        verification,
+        certificate_check,
+        attempt,
+        times: [solve_s, retrieve_s, verify_s],
+        scaling: None,
+    })
+}
+
+/// Most objective-bounded margin problems solved by [`bisect_objective`].
+pub const BISECTION_PROBES: usize = 16;
+
+/// Relative width at which [`bisect_objective`] stops.
+pub const BISECTION_TOL: f64 = 1e-5;
+
+/// Bisection on the conic objective between `lo` (the lowest objective of any
+/// attempt's point, verified or not: a search bound) and `hi` (a verified point's):
+/// each probe solves the margin problem with `qᵀx ≤ bound` ([`centring_problem`]),
+/// which is strictly feasible above the optimum and so well posed where the original
+/// problem stalls; a probe whose point verifies lowers `hi` to that point's
+/// objective, one without raises `lo` to its bound. Geometric steps while `hi/lo > 4`
+/// (both positive). Returns the best verified probe as an attempt, with no optimality
+/// evidence (`lo` is not a proved lower bound), or `None` when no probe verified.
+fn bisect_objective(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    settings: &SolverSettings,
+    mut lo: f64,
+    mut hi: f64,
+) -> Result<Option<Evaluated>, SolveError> {
+    let conic = &compiled.conic;
+    let (n, m) = (conic.n_vars, conic.n_rows());
+    let user = |v: f64| conic.obj_sign * v + conic.obj_const;
+    let data = scale::equilibrate(conic, true);
+    let mut best: Option<(RawSolution, Solution, Verification, Attempt)> = None;
+    let mut probes = 0;
+    let mut times = [0.0; 3];
+    while probes < BISECTION_PROBES && hi - lo > BISECTION_TOL * hi.abs().max(1.0) {
+        let bound = if lo > 0.0 && hi > 4.0 * lo {
+            (lo * hi).sqrt()
+        } else {
+            0.5 * (lo + hi)
+        };
+        probes += 1;
+        let cp = centring_problem(conic, compiled, bound);
+        let sc = extended_for_margin(&data, &cp);
+        let t0 = std::time::Instant::now();
+        let scaled = sc.apply(&cp);
+        let a_ratio = Ranges::of(&scaled).a_ratio();
+        let raw_c = sc.unscale(&cp, &solve(&scaled, settings)?);
+        times[0] += t0.elapsed().as_secs_f64();
+        let t0 = std::time::Instant::now();
+        let ok = raw_c.status.has_primal_point() && raw_c.x.len() == n + 1;
+        let mut verified = None;
+        if ok {
+            let mut raw = raw_c.clone();
+            raw.x = raw_c.x[..n].to_vec();
+            raw.s = raw_c.s[..m].to_vec();
+            raw.z = raw_c.z[..m].to_vec();
+            raw.obj_primal = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
+            raw.obj_dual = f64::NAN;
+            raw.certificate = None;
+            let solution = retrieve(problem, compiled, &raw);
+            let v = verify::verify(problem, &solution.x, settings, Some(user(raw.obj_primal)));
+            if v.verified && raw.obj_primal < hi {
+                let (dx_range, t_range) = sc.factor_ranges();
+                let attempt = Attempt {
+                    pass: Pass::Bisection,
+                    relaxed: false,
+                    status: raw_c.status,
+                    iterations: raw_c.iterations,
+                    solve_time_s: raw_c.solve_time_s,
+                    verified: true,
+                    weakest: Some(v.verdict),
+                    certificate_valid: None,
+                    optimality: None,
+                    a_ratio,
+                    dx_range,
+                    t_range,
+                    margin_gain: Some(raw_c.x[n]),
+                    bisection: None,
+                };
+                verified = Some((raw, solution, v, attempt));
+            }
+        }
+        times[2] += t0.elapsed().as_secs_f64();
+        match verified {
+            Some(b) => {
+                hi = b.0.obj_primal;
+                best = Some(b);
+            }
+            None => lo = bound.min(hi),
+        }
+    }
+    Ok(best.map(|(raw, solution, verification, mut attempt)| {
+        attempt.bisection = Some((probes, user(lo)));
+        attempt.optimality = Some(OptimalityCheck {
+            primal: raw.obj_primal,
+            dual: f64::NAN,
+            residual_term: f64::NAN,
+            rel_gap: f64::INFINITY,
+            ok: false,
+        });
+        Evaluated {
+            raw,
+            solution: Some(solution),
+            verification: Some(verification),
+            certificate_check: None,
+            attempt,
+            times,
+            scaling: None,
+        }
+    }))
 }
 
 fn centre(
