@@ -15,6 +15,23 @@
 //! Every constraint of the problem ends up with at least one line: a check, "no
 //! original-coordinate form" or "unchecked: <reason>"; none is dropped silently.
 //!
+//! # The analysis of the recovered controller
+//! The readings above evaluate the original inequalities at the recovered Lyapunov
+//! matrix, whose recovery error (u·cond(I − PQ)) can exceed every margin of an
+//! ill-conditioned design: such a check "cannot be confirmed". But the controller the
+//! user gets does not need THAT Lyapunov matrix. The analysis ([`Frame::Analysis`])
+//! re-reads the spec with the recovered controller and every other variable fixed at
+//! their values and a fresh Lyapunov matrix per synth: every constraint is then an LMI
+//! in the fresh variables alone (bilinear terms become linear once the controller is
+//! fixed), and it is solved and verified like any spec: its equalities (the KYP
+//! condition PB = Cᵀ of an SPR design) are eliminated exactly, its LMIs proved exactly
+//! at the exact point. A verified analysis proves that the controller satisfies each
+//! analysed constraint with some Lyapunov matrix, so a check on such a constraint that
+//! is only "cannot be confirmed" or "marginal" no longer blocks `controller verified`
+//! (a check that FAILS still does). Caveat: the closed-loop constants are formed by the
+//! elaborator in `f64` from the recovered matrices (errors of order u relative to their
+//! terms, far below the strict margins).
+//!
 //! # Which constraints have an original-coordinate form
 //! For `outfb` the solved LMI and its reading with the recovered Lyapunov matrix are
 //! related by the congruence of Eq. (35): X̃ = Π₁ᵀP̃Π₁, 𝒜 = Π₁ᵀP̃ÃΠ₁, ℬ = Π₁ᵀP̃B̃,
@@ -239,13 +256,44 @@ pub struct ControllerReport {
     /// Constraints that could not be expressed in original coordinates (they use a
     /// transformed variable directly); each also has an `unchecked` line in `checks`.
     pub not_expressible: Vec<String>,
+    /// The analysis of the recovered controller (see the module docs).
+    pub analysis: Option<Analysis>,
+}
+
+/// The analysis of the recovered controller: the spec re-read with the controller and
+/// every other variable fixed at their values and a fresh Lyapunov matrix per synth
+/// ([`Frame::Analysis`]), solved and verified like any spec (exact elimination of the
+/// KYP-type equalities, exact proofs of the LMIs).
+#[derive(Clone, Debug, Default)]
+pub struct Analysis {
+    /// The analysis problem's point verified: every analysed constraint holds for the
+    /// recovered controller with the Lyapunov matrix found.
+    pub verified: bool,
+    /// The analysis run's status word ([`lmi_solver::report::status_word`]).
+    pub status: String,
+    /// The constraints in the analysis problem.
+    pub constraints: Vec<String>,
+    /// The constraints without a reading in the analysis frame (left out).
+    pub missing: Vec<String>,
+    /// Solver attempts used.
+    pub attempts: usize,
 }
 
 impl ControllerReport {
-    /// Every recovery succeeded and no check fails or is unconfirmable.
+    /// Every recovery succeeded, no check fails, and every check that cannot be
+    /// confirmed (or is marginal) by the numerical reading is on a constraint that a
+    /// verified analysis proves for the recovered controller.
     pub fn verified(&self) -> bool {
+        let covered = |c: &Check| {
+            self.analysis
+                .as_ref()
+                .is_some_and(|a| a.verified && a.constraints.contains(&c.constraint))
+        };
         self.synths.iter().all(|s| s.recovered.is_ok())
-            && self.checks.iter().all(|c| c.verdict.acceptable())
+            && self
+                .checks
+                .iter()
+                .all(|c| c.verdict.acceptable() || (c.verdict != Verdict::Fails && covered(c)))
     }
 }
 
@@ -1147,6 +1195,32 @@ fn readings(r: lmi_dsl::Reinterpreted) -> Readings {
         .map(|(n, m)| (n, m.as_ref().map(from_mat)))
         .collect()
 }
+/// The analysis of the recovered controller ([`Analysis`]); `None` when the spec has
+/// no reading in the analysis frame or the solver fails outright.
+fn analyse(
+    name: &str,
+    text: &str,
+    params: &[ParamSource],
+    x: &[f64],
+    synths: &[SynthValues],
+    settings: &lmi_solver::SolverSettings,
+) -> Option<Analysis> {
+    let (problem, missing) = lmi_dsl::analysis_problem(name, text, params, x, synths)?;
+    if problem.constraints.is_empty() {
+        return None;
+    }
+    let mut settings = settings.clone();
+    settings.centre = 0.0;
+    let outcome = lmi_solver::run(&problem, &settings).ok()?;
+    Some(Analysis {
+        verified: outcome.verified(),
+        status: lmi_solver::report::status_word(&outcome).to_string(),
+        constraints: problem.constraints.iter().map(|c| c.name.clone()).collect(),
+        missing,
+        attempts: outcome.strategy.attempts.len(),
+    })
+}
+
 /// Recover every synth's controller at `x` and check everything in original coordinates.
 pub fn recover_and_check(
     name: &str,
@@ -1154,6 +1228,7 @@ pub fn recover_and_check(
     params: &[ParamSource],
     p: &LmiProblem,
     x: &[f64],
+    settings: &lmi_solver::SolverSettings,
 ) -> ControllerReport {
     let mut report = ControllerReport::default();
     if p.synths.is_empty() {
@@ -1226,6 +1301,7 @@ pub fn recover_and_check(
     let read =
         |values: &[SynthValues], frame| lmi_dsl::reinterpret(name, text, params, x, values, frame);
     let real = synth_values(&|_, _, m| m.clone(), &|_| None);
+    report.analysis = analyse(name, text, params, x, &real, settings);
 
     // Closed-loop checks of the constructs.
     let sys = read(&real, Frame::System);
@@ -1497,6 +1573,15 @@ pub fn report_json(r: &ControllerReport) -> (Value, Value, Value) {
         "not_expressible".into(),
         Value::from(r.not_expressible.clone()),
     );
+    closed.insert(
+        "analysis".into(),
+        r.analysis.as_ref().map_or(Value::Null, |a| {
+            json!({
+                "verified": a.verified, "status": a.status, "constraints": a.constraints,
+                "missing": a.missing, "attempts": a.attempts,
+            })
+        }),
+    );
     (
         Value::Object(controller),
         Value::Object(closed),
@@ -1611,6 +1696,25 @@ pub fn report_text(r: &ControllerReport) -> String {
             c.method
         ));
     }
+    if let Some(a) = &r.analysis {
+        s.push_str(&format!(
+            "analysis of the recovered controller (a fresh Lyapunov matrix, the controller and the other variables fixed; solved and proved like a spec): {}, {} ({} attempt{})\n",
+            if a.verified { "verified" } else { "NOT verified" },
+            a.status,
+            a.attempts,
+            if a.attempts == 1 { "" } else { "s" }
+        ));
+        s.push_str(&format!(
+            "  constraints analysed: {}\n",
+            a.constraints.join(", ")
+        ));
+        if !a.missing.is_empty() {
+            s.push_str(&format!(
+                "  not in the analysis (no reading with the controller fixed): {}\n",
+                a.missing.join(", ")
+            ));
+        }
+    }
     s.push_str(&format!(
         "controller verified in original coordinates: {}\n",
         if r.verified() { "yes" } else { "no" }
@@ -1682,10 +1786,32 @@ mod tests {
         assert!(!check.holds);
         let report = ControllerReport {
             synths: Vec::new(),
-            checks: vec![check],
+            checks: vec![check.clone()],
             not_expressible: Vec::new(),
+            analysis: None,
         };
         assert!(!report.verified());
+        // A verified analysis of another constraint does not cover it; one of the
+        // same constraint does; a failing check is never covered.
+        let analysis = |names: &[&str], verified| Analysis {
+            verified,
+            status: "solved".into(),
+            constraints: names.iter().map(|n| n.to_string()).collect(),
+            missing: Vec::new(),
+            attempts: 1,
+        };
+        let with = |a: Analysis, c: Check| ControllerReport {
+            synths: Vec::new(),
+            checks: vec![c],
+            not_expressible: Vec::new(),
+            analysis: Some(a),
+        };
+        assert!(!with(analysis(&["other"], true), check.clone()).verified());
+        assert!(!with(analysis(&[&check.constraint], false), check.clone()).verified());
+        assert!(with(analysis(&[&check.constraint], true), check.clone()).verified());
+        let mut failing = check.clone();
+        failing.verdict = Verdict::Fails;
+        assert!(!with(analysis(&[&failing.constraint], true), failing).verified());
     }
 
     /// The congruence test on hand-made readings of a 2x2 T-block: `K.X` (M(T) = TᵀPT)

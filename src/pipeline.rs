@@ -88,7 +88,7 @@ pub fn solve_text(
     let t1 = Instant::now();
     let controllers = match (&outcome.solution, outcome.status().has_primal_point()) {
         (Some(sol), true) if !problem.synths.is_empty() => {
-            crate::controller::recover_and_check(name, text, params, problem, &sol.x)
+            crate::controller::recover_and_check(name, text, params, problem, &sol.x, &settings)
         }
         _ => crate::controller::ControllerReport::default(),
     };

@@ -100,3 +100,81 @@ fn every_constraint_gets_a_line() {
     assert_eq!(h2.verdict, Verdict::Unchecked);
     assert!(h2.method.contains("ambiguous"), "{h2:?}");
 }
+
+/// The analysis of a fixed controller (`lmi_dsl::analysis_problem`, solved like a
+/// spec) proves what holds and never what does not. By hand, for the double
+/// integrator A = [0, 1; 0, 0], B = [0; 1] and u = K x:
+/// - K = [−1, −2]: A + BK = [0, 1; −1, −2] has the double eigenvalue −1, so a Y > 0
+///   with (A + BK)Y + Y(A + BK)' < 0 exists (Lyapunov): verified;
+/// - K = [1, 0]: A + BK = [0, 1; 1, 0] has the eigenvalue +1 (eigenvector [1; 1]), so
+///   no such Y exists: never verified, and proved infeasible.
+#[test]
+fn the_analysis_proves_a_stabilising_controller_and_rejects_a_destabilising_one() {
+    let text = "param A = [0, 1; 0, 0];\nparam B = [0; 1];\n\
+                synth K: statefb(A, B) vars (Y, W);\n\
+                lmi pos: K.X > 0;\nlmi stab: K.A + K.A' < 0;\n";
+    let analyse = |k: [f64; 2]| {
+        let values = vec![lmi_dsl::SynthValues {
+            name: "K".into(),
+            values: vec![
+                (
+                    "K".into(),
+                    lmi_dsl::affine::Mat {
+                        rows: 1,
+                        cols: 2,
+                        data: k.to_vec(),
+                    },
+                ),
+                (
+                    "Y".into(),
+                    lmi_dsl::affine::Mat {
+                        rows: 2,
+                        cols: 2,
+                        data: vec![1.0, 0.0, 0.0, 1.0],
+                    },
+                ),
+            ],
+        }];
+        // Y (3 scalars) and W (2): their values do not enter the analysis.
+        let x = [0.0; 5];
+        let (p, missing) =
+            lmi_dsl::analysis_problem("an.lmi", text, &[], &x, &values).expect("a reading");
+        assert!(missing.is_empty(), "{missing:?}");
+        assert_eq!(p.constraints.len(), 2);
+        lmi_solver::run(&p, &lmi_solver::SolverSettings::default()).expect("a run")
+    };
+    let good = analyse([-1.0, -2.0]);
+    assert!(
+        good.verified(),
+        "K = [-1, -2] stabilises the double integrator"
+    );
+    let bad = analyse([1.0, 0.0]);
+    assert!(!bad.verified(), "K = [1, 0] is destabilising");
+    assert_eq!(lmi_solver::exit_code(&bad), 3, "proved infeasible");
+}
+
+/// The reference design's feasible variant r = 2000: the readings with the recovered
+/// Lyapunov matrix cannot be confirmed (cond(I − PQ) ≈ 1e9), but the analysis proves
+/// every constraint for the recovered controller with a fresh Lyapunov matrix, the
+/// SPR equality (26)-(27) exactly (eliminated), so the controller is verified.
+/// (Independently: the positive-real property of its loop Σ_L on a frequency grid is
+/// checked in numpy from the JSON report, see the issue 13 note.)
+#[test]
+fn the_gms_variant_controller_is_verified_by_the_analysis() {
+    let run = solve("specs/gms_servo.lmi", &[common::set("r", "2000")], &[]);
+    assert!(run.outcome.verified());
+    let a = run.controllers.analysis.as_ref().expect("an analysis");
+    assert!(a.verified, "{a:?}");
+    assert!(a.missing.is_empty(), "{a:?}");
+    for name in ["spr25", "spr2627", "pos_disk", "pos_hinf", "obs_disk"] {
+        assert!(a.constraints.iter().any(|c| c == name), "{name}: {a:?}");
+    }
+    assert!(run.controllers.verified());
+    assert!(
+        !run.controllers
+            .checks
+            .iter()
+            .any(|c| c.verdict == Verdict::Fails),
+        "no check fails"
+    );
+}

@@ -322,8 +322,19 @@ pub fn elaborate_full<'a>(
             && matches!(origins.get(i), Some(Origin::Synth(_)))
             && let StmtKind::Var { names, .. } = &s.kind
         {
+            // The analysis frame's fresh Lyapunov variables (`<synth>__Pt`, `__Y`,
+            // `__p`, see `synth::Frame::Analysis`) stay usable.
+            let synth = match origins.get(i) {
+                Some(Origin::Synth(k)) => k.as_str(),
+                _ => "",
+            };
             for n in names {
-                e.env.insert(n.name.clone(), Binding::Value(Value::Error));
+                let fresh = ["Pt", "Y", "p"]
+                    .iter()
+                    .any(|r| n.name == format!("{synth}__{r}"));
+                if !fresh {
+                    e.env.insert(n.name.clone(), Binding::Value(Value::Error));
+                }
             }
         }
     }
@@ -708,7 +719,13 @@ impl<'a> Elab<'a> {
                 });
             }
         }
-        if let Some(x) = self.point {
+        // Numeric mode covers the variables of the point; a variable declared beyond it
+        // (the analysis frame's fresh Lyapunov matrix) stays affine.
+        if let Some(x) = self.point
+            && data
+                .iter()
+                .all(|e| e.terms.iter().all(|&(id, _)| id < x.len()))
+        {
             let m = Mat {
                 rows,
                 cols,

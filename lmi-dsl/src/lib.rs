@@ -145,6 +145,59 @@ pub fn compile_at(
     }
 }
 
+/// The analysis problem of recovered controllers ([`synth::Frame::Analysis`]): every
+/// variable of the spec fixed at `x`, every `synth`'s controller fixed at its recovered
+/// value, and a fresh Lyapunov variable per `synth`; the constraints are then LMIs in
+/// the fresh variables only (no objective). `None` when the spec cannot be re-read.
+/// The second part names the constraints that have no reading there (they use a
+/// transformed variable directly) and are left out.
+pub fn analysis_problem(
+    name: &str,
+    text: &str,
+    params: &[ParamSource],
+    x: &[f64],
+    synths: &[SynthValues],
+) -> Option<(ir::LmiProblem, Vec<String>)> {
+    let mut sources = SourceSet::new();
+    let main = sources.add(name, text);
+    let (ast, _) = lmi_to_ast(&sources, main);
+    let prelude_file = sources.add("<prelude>", PRELUDE);
+    let (prelude, _) = lmi_to_ast(&sources, prelude_file);
+    let (overrides, _) = data::overrides(&mut sources, params);
+    let (desugared, origins, _) =
+        synth::desugar_in(&ast, &prelude, &mut sources, Some(synth::Frame::Analysis));
+    let prebound = synths
+        .iter()
+        .flat_map(|s| {
+            s.values
+                .iter()
+                .map(move |(role, m)| (format!("{}.__{role}", s.name), m.clone()))
+        })
+        .collect();
+    let r = elaborate::Reinterp { prebound };
+    let e = elaborate::elaborate_full(
+        &desugared,
+        &origins,
+        &sources,
+        &overrides,
+        CONSTRUCTS,
+        Some(x),
+        Some(&r),
+    );
+    let mut problem = e.problem?;
+    problem.objective = None;
+    let missing = desugared
+        .stmts
+        .iter()
+        .filter_map(|s| match &s.kind {
+            ast::StmtKind::Lmi { name, .. } => Some(name.name.clone()),
+            _ => None,
+        })
+        .filter(|n| !problem.constraints.iter().any(|c| &c.name == n))
+        .collect();
+    Some((problem, missing))
+}
+
 /// What a spec means in original coordinates, once controllers have been recovered.
 pub struct Reinterpreted {
     /// Each constraint's matrix `lhs − rhs` in original coordinates, by name; `None`

@@ -93,6 +93,12 @@ pub enum Frame {
     /// gives the transformed quantities of Eq. (35) back and T = I the Lyapunov frame;
     /// comparing the two tells whether a constraint is carried by the congruence.
     Congruence,
+    /// The analysis of the recovered controller: as [`Frame::Lyapunov`], but the
+    /// Lyapunov matrix is a fresh variable (`K__Pt`, `K__Y`, `K__p`) instead of the
+    /// recovered one. With the controller fixed, every constraint is then an LMI in that
+    /// variable, and solving it asks whether the controller the user gets satisfies
+    /// the constraints with SOME Lyapunov matrix.
+    Analysis,
 }
 
 /// The text of a synth kind in original coordinates. The recovered matrices are the
@@ -120,6 +126,26 @@ fn original_text(kind: &str, frame: Frame) -> &'static str {
              def {K}.B(__bw, __dyw) = {K}.__T'*{K}.__Pt*[__bw + __B*{K}.__Dc*__dyw; {K}.__Bc*__dyw];\n\
              def {K}.C(__cz, __dzu) = [__cz + __dzu*{K}.__Dc*__C, __dzu*{K}.__Cc]*{K}.__T;\n\
              def {K}.D(__dzw, __dzu, __dyw) = __dzw + __dzu*{K}.__Dc*__dyw;\n"
+        }
+        ("outfb", Frame::Analysis) => {
+            "var {K}__Pt: sym(2*rows(__A));\n\
+             let {K}.X = {K}__Pt;\n\
+             let {K}.A = {K}__Pt*[__A + __B*{K}.__Dc*__C, __B*{K}.__Cc; {K}.__Bc*__C, {K}.__Ac];\n\
+             def {K}.B(__bw, __dyw) = {K}__Pt*[__bw + __B*{K}.__Dc*__dyw; {K}.__Bc*__dyw];\n\
+             def {K}.C(__cz, __dzu) = [__cz + __dzu*{K}.__Dc*__C, __dzu*{K}.__Cc];\n\
+             def {K}.D(__dzw, __dzu, __dyw) = __dzw + __dzu*{K}.__Dc*__dyw;\n"
+        }
+        ("statefb", Frame::Analysis) => {
+            "var {K}__Y: sym(rows(__A));\n\
+             let {K}.X = {K}__Y;\n\
+             let {K}.A = (__A + __B*{K}.__K)*{K}__Y;\n\
+             def {K}.C(__cz, __dzu) = (__cz + __dzu*{K}.__K)*{K}__Y;\n"
+        }
+        (_, Frame::Analysis) => {
+            "var {K}__p: scalar;\n\
+             let {K}.X = {K}__p;\n\
+             let {K}.A = {K}__p*(__A + __B*{K}.__K);\n\
+             def {K}.S(__m0, __m1) = {K}__p*(__m0 + __m1*{K}.__K);\n"
         }
         ("statefb", Frame::System) => {
             "let {K}.X = eye(rows(__A));\n\
