@@ -29,9 +29,9 @@
 // (psi - kappa/m)(psi + b/m - r) < r(b + kappa)/m with kappa < m*r_o - b, and here the
 // left side is >= 90 713, the right side < 200. `lmi solve` proves it (exit 3, exact
 // certificate) and names the conflict lyap, spr25, spr2627, obs_disk, pos_disk.
-// Feasible variants: r = 2000 verifies and is shown optimal (7486.36); r = 400 gets a
-// verified design (17 991.6) that is not shown optimal (the audit brackets the optimum
-// in [7177.169, 7184.263]).
+// Feasible variants (controllers verified by the analysis): r = 2000 is shown optimal
+// at 7486.36; r = 400 at 7704.45 with the default margin, and verified at 7186.696 with
+// `--option margin=1e-8` (the audit brackets the strict optimum in [7177.169, 7184.263]).
 
 param N = 1;
 param m = 1;

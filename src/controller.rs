@@ -28,7 +28,10 @@
 //! at the exact point. A verified analysis proves that the controller satisfies each
 //! analysed constraint with some Lyapunov matrix, so a check on such a constraint that
 //! is only "cannot be confirmed" or "marginal" no longer blocks `controller verified`
-//! (a check that FAILS still does). Caveat: the closed-loop constants are formed by the
+//! (a check that FAILS still does). Its strict margins are the design's times
+//! [`ANALYSIS_MARGIN_FACTOR`] (an optimum's active constraints sit at exactly the
+//! design's margin; any positive margin proves strictness). Caveat: the closed-loop
+//! constants are formed by the
 //! elaborator in `f64` from the recovered matrices (errors of order u relative to their
 //! terms, far below the strict margins).
 //!
@@ -92,6 +95,9 @@ use serde_json::{Value, json};
 /// The largest relative tolerance a check in original coordinates may use: a check
 /// that would need more "cannot be confirmed".
 pub const CAP: f64 = 1e-6;
+
+/// The analysis's strict margin relative to the design's (see `analyse`).
+pub const ANALYSIS_MARGIN_FACTOR: f64 = 1e-2;
 
 /// Unit roundoff of f64.
 const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
@@ -1209,8 +1215,12 @@ fn analyse(
     if problem.constraints.is_empty() {
         return None;
     }
+    // The design's active strict constraints hold with exactly its margin μ at an
+    // optimum; the analysis proves strictness with μ/100, which any point at margin μ
+    // satisfies with room to spare (a positive margin proves `≻ 0` all the same).
     let mut settings = settings.clone();
     settings.centre = 0.0;
+    settings.margin *= ANALYSIS_MARGIN_FACTOR;
     let outcome = lmi_solver::run(&problem, &settings).ok()?;
     Some(Analysis {
         verified: outcome.verified(),

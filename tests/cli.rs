@@ -254,11 +254,12 @@ fn a_spec_with_nothing_to_solve_is_an_error() {
 }
 
 #[test]
-fn json_status_agrees_with_verified_when_the_controller_is_not() {
-    // specs/gms_servo.lmi at r = 2000: the LMI point verifies, but its recovered
-    // controller cannot be confirmed in original coordinates (cond(I - PQ) ~ 1e9, see
-    // tests/gms_design.rs). The JSON then says not verified, and its status says why
-    // instead of "solved" (issue 13, class 7).
+fn json_status_agrees_with_verified_and_the_controller() {
+    // specs/gms_servo.lmi at r = 2000: the LMI point verifies; the readings with the
+    // recovered Lyapunov matrix cannot be confirmed (cond(I - PQ) ~ 1e9, see
+    // tests/gms_design.rs) but the analysis of the controller proves every constraint,
+    // so the controller is verified: status `solved`, exit 0, and the JSON carries the
+    // analysis (issue 13, class 7: `status` always agrees with `verified`).
     let (code, stdout, err) = lmi(&[
         "solve",
         "specs/gms_servo.lmi",
@@ -268,9 +269,10 @@ fn json_status_agrees_with_verified_when_the_controller_is_not() {
         "--json",
         "-",
     ]);
-    assert_eq!(code, 4, "{err}");
+    assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&stdout).expect("JSON on stdout");
-    assert_eq!(v["verified"], false);
-    assert_eq!(v["controller_verified"], false);
-    assert_eq!(v["status"], "controller_not_verified");
+    assert_eq!(v["verified"], true);
+    assert_eq!(v["controller_verified"], true);
+    assert_eq!(v["status"], "solved");
+    assert_eq!(v["closed_loop"]["analysis"]["verified"], true);
 }

@@ -152,10 +152,12 @@ fn feasible_variant_is_verified_and_tracks_on_the_nonlinear_plant() {
 
     // 1. The solve and the controller checks.
     assert!(run.outcome.verified(), "{SPEC}: solution not verified");
-    // In original coordinates no check FAILS; the ones that are not accepted are those
-    // whose tolerance (the recovery error, cond(I - PQ) ~ 1e9 here) is above the 1e-6
-    // cap: "cannot be confirmed", so the controller is not verified and the exit code
-    // is 4 (issue 13: this used to pass with the vacuous tolerance 1e-7 cond(I - PQ)).
+    // In original coordinates no check FAILS. The readings with the recovered Lyapunov
+    // matrix whose tolerance (the recovery error, cond(I - PQ) ~ 1e9 here) is above the
+    // 1e-6 cap "cannot be confirmed" (issue 13: this used to pass with the vacuous
+    // tolerance 1e-7 cond(I - PQ)); the analysis (a fresh Lyapunov matrix, controller
+    // fixed, solved and proved exactly) covers them, so the controller is verified and
+    // the exit code is 0.
     let failing: Vec<&str> = run
         .controllers
         .checks
@@ -164,8 +166,21 @@ fn feasible_variant_is_verified_and_tracks_on_the_nonlinear_plant() {
         .map(|c| c.constraint.as_str())
         .collect();
     assert!(failing.is_empty(), "{failing:?}");
-    assert!(!run.controllers.verified());
-    assert_eq!(run.exit_code(), 4);
+    assert!(
+        run.controllers
+            .checks
+            .iter()
+            .any(|c| c.verdict == lmi::controller::Verdict::CannotConfirm),
+        "the recovered Lyapunov matrix is too inaccurate for some readings"
+    );
+    assert!(
+        run.controllers
+            .analysis
+            .as_ref()
+            .is_some_and(|a| a.verified)
+    );
+    assert!(run.controllers.verified());
+    assert_eq!(run.exit_code(), 0);
     assert!(run.controllers.not_expressible.is_empty());
 
     let (r, r_o, zeta_o) = (

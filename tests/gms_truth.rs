@@ -137,3 +137,40 @@ fn the_spr_equalities_hold_exactly_at_any_reported_point() {
         .expect("spr2627 checked");
     assert_eq!(spr.verdict, lmi_solver::Verdict::Proved, "{spr:?}");
 }
+
+/// The feasible variant r = 400. The audit (issue 13) brackets the strict problem's
+/// optimum with an independent design verified at 60 digits: J* ∈ [7177.169, 7184.263]
+/// (κ ≈ 19.593). With a small margin (1e-8 relative) the reported design is verified,
+/// its controller too, and J is within 0.1 % of the bracket. A verified J can never be
+/// below the bracket's lower end (a point with margins satisfies the strict problem),
+/// with the default margin either; the default margin's optimum is higher (its cost).
+#[test]
+fn r400_is_verified_within_the_audit_bracket() {
+    let (lo, hi) = (7177.169, 7184.263);
+    let run = solve("specs/gms_servo.lmi", &[set("r", "400")], &["margin=1e-8"]);
+    assert!(run.outcome.verified(), "r = 400, margin 1e-8: not verified");
+    let j = common::objective(&run);
+    assert!(
+        j >= lo * (1.0 - 1e-9),
+        "J = {j} below the independent lower bound {lo}"
+    );
+    assert!(
+        j <= hi * (1.0 + 1e-3),
+        "J = {j} not within 0.1 % of [{lo}, {hi}]"
+    );
+    assert!(run.controllers.verified(), "the r = 400 controller");
+    let run = solve("specs/gms_servo.lmi", &[set("r", "400")], &[]);
+    assert!(
+        run.outcome.verified(),
+        "r = 400, default margin: not verified"
+    );
+    let j = common::objective(&run);
+    assert!(
+        j >= lo * (1.0 - 1e-9),
+        "J = {j} below the independent lower bound {lo}"
+    );
+    assert!(
+        run.controllers.verified(),
+        "the r = 400 controller, default margin"
+    );
+}

@@ -203,9 +203,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "skogestad_mixsens_ex2_17",
         design: Hinf,
-        rel: 3.8e-5,
-        fails: &[Optimum, Unverified, OtherCheck],
-        cause: "γ* is where X∞ blows up (README: λmax(X∞) 8.7e6 at γ*(1+1e-6)), so the LMI \
+        rel: 3.4e-4,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 3.34e-4 (before: [Optimum, Unverified, OtherCheck] at 3.8e-5, unverified or centred from an unverified optimum). Earlier record: γ* is where X∞ blows up (README: λmax(X∞) 8.7e6 at γ*(1+1e-6)), so the LMI \
                 variables reach |x| = 1.0e9 and the scaled `perf` entries 1.4e11. The data and \
                 solution passes stall (AlmostSolved), relaxed the solution pass and unscaled the \
                 plain one end Solved; none verifies. At the best point `perf` has λ = -9.1e-8 \
@@ -217,9 +217,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n4",
         design: Hinf,
-        rel: 3.1e-6,
-        fails: &[Unverified, Norm, OtherCheck],
-        cause: "γ is within 3.1e-6, but no pass verifies: `perf` λ = -1.35e-7 against margin 1e-7 \
+        rel: 3.1e-2,
+        fails: &[Optimum, Norm, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 3.02e-2 (before: [Unverified, Norm, OtherCheck] at 3.1e-6, unverified or centred from an unverified optimum). Earlier record: γ is within 3.1e-6, but no pass verifies: `perf` λ = -1.35e-7 against margin 1e-7 \
                 (entries 1.5e4, |x| <= 1.7e4, cond(I-PQ) 3.6e12). Consistently, the recovered \
                 closed loop's norm 1654.4687 exceeds γ = 1654.4673 by 8.2e-7. The plant has γ* = \
                 1654 from strongly unstable, weakly controllable modes (README). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
@@ -229,9 +229,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n8",
         design: Hinf,
-        rel: 1.3e-5,
-        fails: &[Optimum, Unverified, Recovery],
-        cause: "the data, solution and unscaled passes stall (AlmostSolved); with relaxed gap \
+        rel: 4.9e-4,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 4.81e-4 (before: [Optimum, Unverified, Recovery] at 1.3e-5, unverified or centred from an unverified optimum). Earlier record: the data, solution and unscaled passes stall (AlmostSolved); with relaxed gap \
                 tolerances the solution and data passes end Solved, but none verifies (best `perf` \
                 λ = -8.2e-7, entries 3.1e4). At that point I - PQ is singular to working precision \
                 (singular values 1.5e-7 to 2.3e7), so Eq. (37) gives no controller. γ is 1.22e-5 \
@@ -240,9 +240,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n15",
         design: Hinf,
-        rel: 9.0e-4,
-        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
-        cause: "every pass stalls (AlmostSolved; only the relaxed unscaled pass ends Solved): \
+        rel: 7.5e-3,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 7.41e-3 (before: [Optimum, Unverified, Unstable, Norm, OtherCheck] at 9.0e-4, unverified or centred from an unverified optimum). Earlier record: every pass stalls (AlmostSolved; only the relaxed unscaled pass ends Solved): \
                 `lyap` λ = -5.8e-7 (the coupling [Q, I; I, P] > 0 is lost), residual term 9.0e-2, \
                 γ 8.9e-4 high. The recovered closed loop is unstable (abscissa 1.2e5). γ* = 150 \
                 from weakly reachable unstable modes (README: the LQR bound alone is large). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
@@ -252,9 +252,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n20",
         design: Hinf,
-        rel: 6.4e-5,
-        fails: &[Optimum, Unverified, OtherCheck],
-        cause: "n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
+        rel: 2.3e-4,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 2.23e-4 (before: [Optimum, Unverified, OtherCheck] at 6.4e-5, unverified or centred from an unverified optimum). Earlier record: n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
                 none verifies (`perf` λ = -5.2e-7 against margin 1e-7, entries 2.5e3, cond(I-PQ) \
                 5.2e11). γ is 6.32e-5 high, residual term 3.6e-4. The recovered controller checks \
                 (closed loop 7.692219 < 7.692539). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
@@ -313,9 +313,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n6",
         design: H2,
-        rel: 5.8e-5,
-        fails: &[Optimum, Unverified],
-        cause: "since issue 13 (honest tolerances: relative to the terms at the point) no pass \
+        rel: 1.3e-4,
+        fails: &[Optimum],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 1.20e-4 (before: [Optimum, Unverified] at 5.8e-5, unverified or centred from an unverified optimum). Earlier record: since issue 13 (honest tolerances: relative to the terms at the point) no pass \
                 verifies: data, solution and unscaled passes end Solved with `gram` λ = -2.9e-9 \
                 against margin 1e-7 (entries 6.5e2), and sqrt(tr Z) stops 5.7e-5 above H2*; the \
                 centred re-solve does not verify (t = -2.6e-5). The controller from that point \
@@ -324,18 +324,18 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n12",
         design: H2,
-        rel: 1.4e-6,
-        fails: &[Unverified],
-        cause: "all passes end Solved, none verifies: `gram` λ = -6.7e-7 against margin 1e-7 \
+        rel: 1.0e-4,
+        fails: &[Optimum],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 9.86e-5 (before: [Unverified] at 1.4e-6, unverified or centred from an unverified optimum). Earlier record: all passes end Solved, none verifies: `gram` λ = -6.7e-7 against margin 1e-7 \
                 (entries 9.4e3, |x| <= 9.4e3); the centred re-solve does not verify either. sqrt(tr Z) is 1.31e-6 high \
                 and the controller checks.",
     },
     Hard {
         plant: "rand_dgkf_n20",
         design: H2,
-        rel: 9.4e-6,
-        fails: &[Unverified, OtherCheck],
-        cause: "n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
+        rel: 8.4e-5,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem and the bisection on the objective give a VERIFIED design where no direct pass verifies or centring does not adopt, farther from the optimum: measured 8.29e-5 (before: [Unverified, OtherCheck] at 9.4e-6, unverified or centred from an unverified optimum). Earlier record: n = 20: the data and solution passes end Solved, the unscaled one AlmostSolved; \
                 none verifies (`gram` λ = -1.7e-7 against margin 1e-7, entries 1.2e3); the centred re-solve does not verify either. sqrt(tr Z) is 9.31e-6 high and the controller checks (7.210429 <= \
                 7.210492). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
                 cannot be confirmed: its margin is at rounding level and its tolerance, from \

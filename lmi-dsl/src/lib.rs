@@ -145,27 +145,24 @@ pub fn compile_at(
     }
 }
 
-/// The analysis problem of recovered controllers ([`synth::Frame::Analysis`]): every
-/// variable of the spec fixed at `x`, every `synth`'s controller fixed at its recovered
-/// value, and a fresh Lyapunov variable per `synth`; the constraints are then LMIs in
-/// the fresh variables only (no objective). `None` when the spec cannot be re-read.
-/// The second part names the constraints that have no reading there (they use a
-/// transformed variable directly) and are left out.
-pub fn analysis_problem(
+/// The spec re-elaborated at `x` in `frame`, with the synths' recovered values bound
+/// (shared by [`reinterpret`] and [`analysis_problem`]): the desugared spec and the
+/// elaboration.
+fn reread(
     name: &str,
     text: &str,
     params: &[ParamSource],
     x: &[f64],
     synths: &[SynthValues],
-) -> Option<(ir::LmiProblem, Vec<String>)> {
+    frame: synth::Frame,
+) -> (ast::Spec, elaborate::Elaborated) {
     let mut sources = SourceSet::new();
     let main = sources.add(name, text);
     let (ast, _) = lmi_to_ast(&sources, main);
     let prelude_file = sources.add("<prelude>", PRELUDE);
     let (prelude, _) = lmi_to_ast(&sources, prelude_file);
     let (overrides, _) = data::overrides(&mut sources, params);
-    let (desugared, origins, _) =
-        synth::desugar_in(&ast, &prelude, &mut sources, Some(synth::Frame::Analysis));
+    let (desugared, origins, _) = synth::desugar_in(&ast, &prelude, &mut sources, Some(frame));
     let prebound = synths
         .iter()
         .flat_map(|s| {
@@ -184,6 +181,23 @@ pub fn analysis_problem(
         Some(x),
         Some(&r),
     );
+    (desugared, e)
+}
+
+/// The analysis problem of recovered controllers ([`synth::Frame::Analysis`]): every
+/// variable of the spec fixed at `x`, every `synth`'s controller fixed at its recovered
+/// value, and a fresh Lyapunov variable per `synth`; the constraints are then LMIs in
+/// the fresh variables only (no objective). `None` when the spec cannot be re-read.
+/// The second part names the constraints that have no reading there (they use a
+/// transformed variable directly) and are left out.
+pub fn analysis_problem(
+    name: &str,
+    text: &str,
+    params: &[ParamSource],
+    x: &[f64],
+    synths: &[SynthValues],
+) -> Option<(ir::LmiProblem, Vec<String>)> {
+    let (desugared, e) = reread(name, text, params, x, synths, synth::Frame::Analysis);
     let mut problem = e.problem?;
     problem.objective = None;
     let missing = desugared
@@ -227,31 +241,7 @@ pub fn reinterpret(
     synths: &[SynthValues],
     frame: synth::Frame,
 ) -> Reinterpreted {
-    let mut sources = SourceSet::new();
-    let main = sources.add(name, text);
-    let (ast, _) = lmi_to_ast(&sources, main);
-    let prelude_file = sources.add("<prelude>", PRELUDE);
-    let (prelude, _) = lmi_to_ast(&sources, prelude_file);
-    let (overrides, _) = data::overrides(&mut sources, params);
-    let (desugared, origins, _) = synth::desugar_in(&ast, &prelude, &mut sources, Some(frame));
-    let prebound = synths
-        .iter()
-        .flat_map(|s| {
-            s.values
-                .iter()
-                .map(move |(role, m)| (format!("{}.__{role}", s.name), m.clone()))
-        })
-        .collect();
-    let r = elaborate::Reinterp { prebound };
-    let e = elaborate::elaborate_full(
-        &desugared,
-        &origins,
-        &sources,
-        &overrides,
-        CONSTRUCTS,
-        Some(x),
-        Some(&r),
-    );
+    let (desugared, e) = reread(name, text, params, x, synths, frame);
     let mut constraints: Vec<(String, Option<affine::Mat>)> = Vec::new();
     let names: Vec<String> = desugared
         .stmts

@@ -21,6 +21,11 @@
 //!    evidence for the user's objective); when it does not, its dual is checked
 //!    exactly as a certificate of infeasibility (this is how the paper's GMS data,
 //!    on which Clarabel stalls for `Λ = 1`, is proved infeasible);
+//!    A verified margin point is then used once more (`scaling = auto` only): the
+//!    original problem is solved
+//!    in the units of that feasible interior point (a solution pass from it). At the
+//!    GMS variant r = 400 this is the attempt that reaches a verified optimum, where
+//!    every pass from the stalled iterates fails;
 //! 6. when the best verified point is still not shown optimal: **bisection on the
 //!    objective** ([`bisect_objective`]) over objective-bounded margin problems; the
 //!    best verified probe is reported with the lowest bound that gave none, which is a
@@ -143,7 +148,12 @@ impl Attempt {
     /// (among verified points) the lower objective, then a valid certificate, then the
     /// solver's class (solved before failed), then the smallest violation.
     pub fn rank(&self) -> (u8, u8, f64, u8, u8, f64) {
+        // The margin problem's own status says nothing about the user's problem unless
+        // its point verified or its dual proved infeasibility.
+        let undecided_margin =
+            self.pass == Pass::Margin && !self.verified && self.certificate_valid != Some(true);
         let class = match self.status.class() {
+            _ if undecided_margin => 0,
             StatusClass::Solved => 2,
             StatusClass::Infeasible | StatusClass::Unbounded => 1,
             StatusClass::Failed => 0,
@@ -548,6 +558,33 @@ pub fn solve_with_strategy(
     }
     // The best verified point is not shown optimal: bisection on the objective (not
     // with centring, which has its own allowance).
+    // A verified margin point: the original problem again in ITS units (a solution
+    // pass from a feasible interior point rather than from a stalled iterate).
+    if !accepted(&tried)
+        && settings.scaling == ScalingMode::Auto
+        && let Some(x) = tried
+            .iter()
+            .rev()
+            .find(|e| e.attempt.pass == Pass::Margin && e.attempt.verified)
+            .map(|e| e.raw.x.clone())
+    {
+        let groups: Vec<usize> = compiled
+            .elimination
+            .columns
+            .iter()
+            .map(|&v| problem.scalars[v].decl)
+            .collect();
+        let data = scale::equilibrate(conic, true);
+        let sol = scale::from_solution(conic, &x, &groups, &data);
+        tried.push(evaluate(
+            problem,
+            compiled,
+            settings,
+            Pass::Solution,
+            Some(&sol),
+            false,
+        )?);
+    }
     let lo = tried
         .iter()
         .filter(|e| e.raw.status.has_primal_point() && e.raw.obj_primal.is_finite())
@@ -782,17 +819,11 @@ fn margin_attempt(
     let solve_s = t0.elapsed().as_secs_f64();
     let t0 = std::time::Instant::now();
     let point = raw_c.status.has_primal_point() && raw_c.x.len() == n + 1;
-    let mut raw = raw_c.clone();
-    raw.x = if point {
-        raw_c.x[..n].to_vec()
-    } else {
-        Vec::new()
-    };
-    raw.s = raw_c.s.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
-    raw.z = raw_c.z.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
-    raw.obj_primal = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
-    raw.obj_dual = f64::NAN;
-    raw.certificate = None;
+    let mut raw = restrict(conic, &raw_c);
+    if !point {
+        raw.x = Vec::new();
+        raw.obj_primal = 0.0;
+    }
     let margin_gain = point.then(|| raw_c.x[n]);
     let solution = point.then(|| retrieve(problem, compiled, &raw));
     let retrieve_s = t0.elapsed().as_secs_f64();
@@ -860,6 +891,21 @@ fn margin_attempt(
     })
 }
 
+/// A margin problem's answer as an answer of the original problem: its first `n`
+/// unknowns and `m` rows, the original objective at that point, no dual objective and
+/// no certificate (the caller checks one when it wants it).
+fn restrict(conic: &ConicProblem, raw_c: &RawSolution) -> RawSolution {
+    let (n, m) = (conic.n_vars, conic.n_rows());
+    let mut raw = raw_c.clone();
+    raw.x = raw_c.x.get(..n).map_or_else(Vec::new, <[f64]>::to_vec);
+    raw.s = raw_c.s.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
+    raw.z = raw_c.z.get(..m).map_or_else(Vec::new, <[f64]>::to_vec);
+    raw.obj_primal = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
+    raw.obj_dual = f64::NAN;
+    raw.certificate = None;
+    raw
+}
+
 /// Most objective-bounded margin problems solved by [`bisect_objective`].
 pub const BISECTION_PROBES: usize = 16;
 
@@ -882,7 +928,7 @@ fn bisect_objective(
     mut hi: f64,
 ) -> Result<Option<Evaluated>, SolveError> {
     let conic = &compiled.conic;
-    let (n, m) = (conic.n_vars, conic.n_rows());
+    let n = conic.n_vars;
     let user = |v: f64| conic.obj_sign * v + conic.obj_const;
     let data = scale::equilibrate(conic, true);
     let mut best: Option<(RawSolution, Solution, Verification, Attempt)> = None;
@@ -906,13 +952,7 @@ fn bisect_objective(
         let ok = raw_c.status.has_primal_point() && raw_c.x.len() == n + 1;
         let mut verified = None;
         if ok {
-            let mut raw = raw_c.clone();
-            raw.x = raw_c.x[..n].to_vec();
-            raw.s = raw_c.s[..m].to_vec();
-            raw.z = raw_c.z[..m].to_vec();
-            raw.obj_primal = conic.q.iter().zip(&raw.x).map(|(q, x)| q * x).sum();
-            raw.obj_dual = f64::NAN;
-            raw.certificate = None;
+            let raw = restrict(conic, &raw_c);
             let solution = retrieve(problem, compiled, &raw);
             let v = verify::verify(problem, &solution.x, settings, Some(user(raw.obj_primal)));
             if v.verified && raw.obj_primal < hi {
