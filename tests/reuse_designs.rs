@@ -147,7 +147,7 @@ struct Hard {
 }
 
 use Design::{H2, Hinf};
-use Fail::{Norm, Optimum, OtherCheck, Recovery, Unstable, Unverified};
+use Fail::{Norm, Optimum, OtherCheck};
 
 // The causes cite figures from the solve reports. "Residual term" is Σ|rₖxₖ| of the
 // optimality check in original units (`lmi_solver::verify::check_optimality`), i.e. by
@@ -290,9 +290,9 @@ const HARD: &[Hard] = &[
     Hard {
         plant: "rand_dgkf_n15",
         design: H2,
-        rel: 0.50,
-        fails: &[Optimum, Unverified, Unstable, Norm, OtherCheck],
-        cause: "every pass ends NumericalError (also relaxed). The point is infeasible (`lyap` λ = \
+        rel: 5.2e-1,
+        fails: &[Optimum, OtherCheck],
+        cause: "since issue 13 the margin problem gives a VERIFIED design where every direct pass ends NumericalError, far from the optimum: measured 5.18e-1 (before: [Optimum, Unverified, Unstable, Norm, OtherCheck] at 5.0e-1, unverified). Earlier record: every pass ends NumericalError (also relaxed). The point is infeasible (`lyap` λ = \
                 -3.3e-3, `gram` λ = -3.9e-3, |x| up to 6.9e4) with sqrt(tr Z) half of H2*. The \
                 closed loop is unstable (abscissa 3.1). Since issue 13 the BMI in original coordinates (with the recovered P~) also \
                 cannot be confirmed: its margin is at rounding level and its tolerance, from \
