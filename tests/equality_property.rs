@@ -542,4 +542,11 @@ fn inconsistent_equalities_are_never_verified() {
         }
     }
     eprintln!("inconsistent family: {t:?}");
+    // Not vacuous: most cases reach the solver and get a verdict to check.
+    assert!(
+        2 * (t.cases - t.no_setup) >= t.cases,
+        "only {} of {} inconsistent cases were solved",
+        t.cases - t.no_setup,
+        t.cases
+    );
 }
