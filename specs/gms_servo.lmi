@@ -30,8 +30,8 @@
 // left side is >= 90 713, the right side < 200. `lmi solve` proves it (exit 3, exact
 // certificate) and names the conflict lyap, spr25, spr2627, obs_disk, pos_disk.
 // Feasible variants (controllers verified by the analysis): r = 2000 is shown optimal
-// at 7486.36; r = 400 at 7704.45 with the default margin, and verified at 7186.696 with
-// `--option margin=1e-8` (the audit brackets the strict optimum in [7177.169, 7184.263]).
+// at 6985.41; r = 400 at 7189.947, 0.080 % above the audit's bracket of the strict
+// optimum [7177.169, 7184.263] (the margin's D taken from the design's entry sizes).
 
 param N = 1;
 param m = 1;

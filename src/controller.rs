@@ -99,6 +99,10 @@ pub const CAP: f64 = 1e-6;
 /// The analysis's strict margin relative to the design's (see `analyse`).
 pub const ANALYSIS_MARGIN_FACTOR: f64 = 1e-2;
 
+/// How many margins the analysis tries (`μ·f`, `μ·f²`, … with f =
+/// [`ANALYSIS_MARGIN_FACTOR`]) before it reports no verified point.
+pub const ANALYSIS_TRIES: usize = 3;
+
 /// Unit roundoff of f64.
 const UNIT_ROUNDOFF: f64 = f64::EPSILON / 2.0;
 
@@ -281,8 +285,10 @@ pub struct Analysis {
     pub constraints: Vec<String>,
     /// The constraints without a reading in the analysis frame (left out).
     pub missing: Vec<String>,
-    /// Solver attempts used.
+    /// Solver attempts used (over every margin tried).
     pub attempts: usize,
+    /// The relative strict margin of the last analysis run.
+    pub margin: f64,
 }
 
 impl ControllerReport {
@@ -1218,16 +1224,37 @@ fn analyse(
     // The design's active strict constraints hold with exactly its margin μ at an
     // optimum; the analysis proves strictness with μ/100, which any point at margin μ
     // satisfies with room to spare (a positive margin proves `≻ 0` all the same).
+    // A design whose margins were taken in its own units (`lmi_solver::run`) can sit
+    // far closer to the boundary than μ·D in coefficient units: when the analysis
+    // finds no verified point, it is repeated with the margin divided by
+    // ANALYSIS_MARGIN_FACTOR again, down to ANALYSIS_TRIES tries.
     let mut settings = settings.clone();
     settings.centre = 0.0;
-    settings.margin *= ANALYSIS_MARGIN_FACTOR;
-    let outcome = lmi_solver::run(&problem, &settings).ok()?;
+    let mut attempts = 0;
+    let mut last = None;
+    for _ in 0..ANALYSIS_TRIES {
+        settings.margin *= ANALYSIS_MARGIN_FACTOR;
+        let Ok(outcome) = lmi_solver::run(&problem, &settings) else {
+            break;
+        };
+        attempts += outcome.strategy.attempts.len();
+        let verified = outcome.verified();
+        last = Some((
+            verified,
+            lmi_solver::report::status_word(&outcome).to_string(),
+        ));
+        if verified || outcome.infeasible_proved() {
+            break;
+        }
+    }
+    let (verified, status) = last?;
     Some(Analysis {
-        verified: outcome.verified(),
-        status: lmi_solver::report::status_word(&outcome).to_string(),
+        verified,
+        status,
         constraints: problem.constraints.iter().map(|c| c.name.clone()).collect(),
         missing,
-        attempts: outcome.strategy.attempts.len(),
+        attempts,
+        margin: settings.margin,
     })
 }
 
@@ -1588,7 +1615,7 @@ pub fn report_json(r: &ControllerReport) -> (Value, Value, Value) {
         r.analysis.as_ref().map_or(Value::Null, |a| {
             json!({
                 "verified": a.verified, "status": a.status, "constraints": a.constraints,
-                "missing": a.missing, "attempts": a.attempts,
+                "missing": a.missing, "attempts": a.attempts, "margin": a.margin,
             })
         }),
     );
@@ -1708,9 +1735,10 @@ pub fn report_text(r: &ControllerReport) -> String {
     }
     if let Some(a) = &r.analysis {
         s.push_str(&format!(
-            "analysis of the recovered controller (a fresh Lyapunov matrix, the controller and the other variables fixed; solved and proved like a spec): {}, {} ({} attempt{})\n",
+            "analysis of the recovered controller (a fresh Lyapunov matrix, the controller and the other variables fixed; solved and proved like a spec): {}, {} (margin {}, {} attempt{})\n",
             if a.verified { "verified" } else { "NOT verified" },
             a.status,
+            lmi_solver::text::fmt_num(a.margin),
             a.attempts,
             if a.attempts == 1 { "" } else { "s" }
         ));
@@ -1809,6 +1837,7 @@ mod tests {
             constraints: names.iter().map(|n| n.to_string()).collect(),
             missing: Vec::new(),
             attempts: 1,
+            margin: 1e-8,
         };
         let with = |a: Analysis, c: Check| ControllerReport {
             synths: Vec::new(),

@@ -157,7 +157,7 @@ pub const OPTIONS: &[OptionSpec] = &[
         name: "margin",
         kind: OptionKind::NonNegative,
         default: "1e-6",
-        doc: "relative margin μ of strict inequalities: `M ≻ 0` is imposed as `M ⪰ μ·D`, D the diagonal of M's coefficient magnitudes",
+        doc: "relative margin μ of strict inequalities: `M ≻ 0` is imposed as `M ⪰ μ·D`, D the diagonal of M's coefficient magnitudes, or of its entries' sizes at a first design when those misjudge the units (the report says which)",
     },
     OptionSpec {
         name: "tol_gap_abs",

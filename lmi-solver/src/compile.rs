@@ -139,6 +139,21 @@ pub fn margin_scale(e: &LinExpr) -> f64 {
     if d > 0.0 { d } else { 1.0 }
 }
 
+/// `dᵢ` of the strict margin under `settings`: the size of the entry's terms at
+/// [`SolverSettings::margin_point`] when one is set (and nonzero), else
+/// [`margin_scale`]. Compile, verification and the proof all take `D` from here.
+pub fn margin_d(e: &LinExpr, settings: &SolverSettings) -> f64 {
+    if let Some(x) = &settings.margin_point {
+        let t = e.terms.iter().fold(e.constant.abs(), |acc, &(id, c)| {
+            acc + (c * x.get(id).copied().unwrap_or(0.0)).abs()
+        });
+        if t.is_finite() && t > 0.0 {
+            return t;
+        }
+    }
+    margin_scale(e)
+}
+
 /// The margin `μ` of a strict constraint (per-constraint override, else settings).
 pub fn margin_of(c: &Constraint, settings: &SolverSettings) -> f64 {
     c.margin.unwrap_or(settings.margin)
@@ -347,7 +362,7 @@ pub fn compile(problem: &LmiProblem, settings: &SolverSettings) -> Result<Compil
                 let pre = &rewritten[ci].matrix;
                 let margin = c.strict.then(|| Margin {
                     mu: margin_of(c, settings),
-                    d: (0..n).map(|i| margin_scale(pre.get(i, i))).collect(),
+                    d: (0..n).map(|i| margin_d(pre.get(i, i), settings)).collect(),
                 });
                 if !c.strict && c.margin.is_some() {
                     notes.push(format!(

@@ -583,6 +583,16 @@ struct JsonStrategy {
     attempts: Vec<JsonAttempt>,
     chosen: usize,
     centring: Option<JsonCentring>,
+    /// Attempts from this index on took the margin's `D` from the entry sizes at the
+    /// point of attempt `from` (both 0-based).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    margin_from_point: Option<JsonRemargin>,
+}
+
+#[derive(Serialize)]
+struct JsonRemargin {
+    first_attempt: usize,
+    from: usize,
 }
 
 #[derive(Serialize)]
@@ -805,6 +815,10 @@ pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
                     adopted: c.adopted,
                     optimum_verified: c.optimum_verified,
                     skipped: c.skipped,
+                }),
+                margin_from_point: st.remargin.map(|(first_attempt, from)| JsonRemargin {
+                    first_attempt,
+                    from,
                 }),
             }
         },

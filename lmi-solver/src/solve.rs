@@ -103,6 +103,11 @@ pub struct SolverSettings {
     /// objective within `τ·max(1, |opt|)` of the optimum maximising the strict
     /// margins ([`crate::centre`]). Default `0`.
     pub centre: f64,
+    /// Not an option: when set, the margin's `dᵢ` is the size of diagonal entry `i`'s
+    /// terms at this point (`|c₀| + Σ|cₖxₖ|`, indexed by `VarId`) instead of its
+    /// largest coefficient ([`crate::compile::margin_d`]). Set by [`crate::run`] when
+    /// the coefficients misjudge the units of the unknowns. Default `None`.
+    pub margin_point: Option<std::sync::Arc<Vec<f64>>>,
 }
 
 impl Default for SolverSettings {
@@ -123,6 +128,7 @@ impl Default for SolverSettings {
             eliminate: true,
             scaling: ScalingMode::Auto,
             centre: 0.0,
+            margin_point: None,
         }
     }
 }

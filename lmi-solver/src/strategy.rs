@@ -214,6 +214,9 @@ pub struct Strategy {
     /// Index into `attempts` of the answer that is reported.
     pub chosen: usize,
     pub centring: Option<Centring>,
+    /// The re-solve with the margin's `D` from a first design's entry sizes
+    /// ([`crate::run`]): `(index of its first attempt, the attempt whose point set D)`.
+    pub remargin: Option<(usize, usize)>,
 }
 
 impl Strategy {
@@ -285,6 +288,13 @@ impl Strategy {
                     None => "no point".to_string(),
                 }
             };
+            let what = match self.remargin {
+                Some((first, from)) if k >= first => format!(
+                    "{what}, margin D from the entry sizes at solve {}'s point",
+                    from + 1
+                ),
+                _ => what,
+            };
             out.push(format!(
                 "solve {}: {what}{}, |A| range {:.1e}: {} in {} iterations, {verdict}{}",
                 k + 1,
@@ -326,6 +336,10 @@ impl Strategy {
     }
 }
 
+/// The pass and scaling of an attempt of the problem itself (`None`: unscaled, or a
+/// margin or bisection problem).
+pub type PassScaling = Option<(Pass, Scaling)>;
+
 /// The answer the strategy reports.
 pub struct Chosen {
     pub raw: RawSolution,
@@ -333,6 +347,9 @@ pub struct Chosen {
     pub verification: Option<Verification>,
     pub certificate_check: Option<CertificateCheck>,
     pub strategy: Strategy,
+    /// The pass and scaling of each attempt, in the order of `strategy.attempts`
+    /// (`None`: unscaled or not a scaling of the problem itself).
+    pub scalings: Vec<PassScaling>,
     /// Wall-clock seconds over all attempts: scaling and solver calls, retrieval,
     /// verification (including certificate checks).
     pub times: [f64; 3],
@@ -615,6 +632,13 @@ pub fn solve_with_strategy(
             .expect("at least one attempt"),
     };
     let attempts: Vec<Attempt> = tried.iter().map(|e| e.attempt.clone()).collect();
+    let mut scalings: Vec<PassScaling> = tried
+        .iter()
+        .map(|e| match (e.attempt.pass, &e.scaling) {
+            (p @ (Pass::Data | Pass::Solution), Some(sc)) => Some((p, sc.clone())),
+            _ => None,
+        })
+        .collect();
     let mut times = [0.0; 3];
     for e in &tried {
         for (acc, t) in times.iter_mut().zip(e.times) {
@@ -634,7 +658,9 @@ pub fn solve_with_strategy(
             attempts,
             chosen,
             centring: None,
+            remargin: None,
         },
+        scalings: Vec::new(),
         times,
     };
     if settings.centre > 0.0 {
@@ -661,6 +687,7 @@ pub fn solve_with_strategy(
         }
         for e in chosen {
             out.strategy.attempts.push(e.attempt.clone());
+            scalings.push(None);
             for (acc, t) in out.times.iter_mut().zip(e.times) {
                 *acc += t;
             }
@@ -673,6 +700,42 @@ pub fn solve_with_strategy(
             }
         }
     }
+    out.scalings = scalings;
+    let t0 = std::time::Instant::now();
+    if let (Some(sol), Some(v)) = (&out.solution, &mut out.verification) {
+        verify::prove(problem, &sol.x, sol.exact.as_ref(), settings, v);
+    }
+    out.times[2] += t0.elapsed().as_secs_f64();
+    Ok(out)
+}
+
+/// One attempt of the same problem (under other margins) in the scaling `sc` of an
+/// earlier answer, proved like the answer of [`solve_with_strategy`].
+pub fn solve_in_scaling(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    settings: &SolverSettings,
+    pass: Pass,
+    sc: Option<&Scaling>,
+) -> Result<Chosen, SolveError> {
+    let conic = &compiled.conic;
+    let e = evaluate(problem, compiled, settings, pass, sc, false)?;
+    let mut out = Chosen {
+        strategy: Strategy {
+            mode: settings.scaling,
+            compiled_ranges: Ranges::of(conic),
+            attempts: vec![e.attempt.clone()],
+            chosen: 0,
+            centring: None,
+            remargin: None,
+        },
+        scalings: vec![e.scaling.map(|sc| (pass, sc))],
+        times: e.times,
+        raw: e.raw,
+        solution: e.solution,
+        verification: e.verification,
+        certificate_check: e.certificate_check,
+    };
     let t0 = std::time::Instant::now();
     if let (Some(sol), Some(v)) = (&out.solution, &mut out.verification) {
         verify::prove(problem, &sol.x, sol.exact.as_ref(), settings, v);

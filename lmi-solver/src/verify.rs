@@ -53,7 +53,7 @@
 
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Loc, Relation};
 
-use crate::compile::{margin_of, margin_scale};
+use crate::compile::{margin_d, margin_of};
 use crate::proof::{self as rigorous, ExactPoint, LmiAtPoint, ProofOutcome, PsdProof};
 use crate::solve::SolverSettings;
 
@@ -297,7 +297,7 @@ pub fn check_constraint(
             } else {
                 -1.0
             };
-            let d: Vec<f64> = (0..n).map(|i| margin_scale(m.get(i, i))).collect();
+            let d: Vec<f64> = (0..n).map(|i| margin_d(m.get(i, i), settings)).collect();
             let sd: Vec<f64> = d.iter().map(|v| v.sqrt()).collect();
             let mut scale: f64 = 0.0;
             let mut s = faer::Mat::<f64>::zeros(n, n);
@@ -402,7 +402,9 @@ pub fn prove_constraint(
             } else {
                 -1.0
             };
-            let d: Vec<f64> = (0..m.rows).map(|i| margin_scale(m.get(i, i))).collect();
+            let d: Vec<f64> = (0..m.rows)
+                .map(|i| margin_d(m.get(i, i), settings))
+                .collect();
             let mu = c.strict.then(|| margin_of(c, settings));
             let at = |shift: Option<(f64, &[f64])>| {
                 rigorous::prove_psd(&LmiAtPoint {

@@ -204,6 +204,11 @@ fn strict_scalar_margin_is_relative() {
         }
         e => panic!("{e:?}"),
     }
+    // The margin in the design's units (d = 1e10·1e-3 = 1e7) would give x = 1e-6, whose
+    // own entry (1e4) is a thousandth of that d: D would chase its own scale, so the
+    // re-solve is tried and not used (`lmi_solver::run`).
+    let (first, _) = o.strategy.remargin.expect("a re-solve was tried");
+    assert!(o.strategy.chosen < first, "{:?}", o.strategy);
     let p = build(false);
     let o = solve(&p);
     assert!(o.solution.as_ref().unwrap().x[0].abs() < 1e-8);
@@ -323,4 +328,75 @@ fn degenerate_problems_do_not_fail() {
     assert_eq!(o.status(), Status::Solved);
     assert!(o.verified());
     assert!(o.compiled.notes.iter().any(|n| n.contains("`nothing`")));
+}
+
+/// The margin's D in the design's units (`lmi_solver::run`): maximise x subject to the
+/// strict `20p − x > 0` and `p ≤ 1e-5`. With D from the coefficients (d = 20, μ = 1e-6)
+/// the margin is 2e-5, a tenth of the entry: x* = 20·1e-5 − 2e-5 = 1.8e-4. At that
+/// design the entry's terms are |20p| + |x| = 2e-4 + 1.8e-4 = 3.8e-4, so the re-solve
+/// imposes 20p − x ≥ 1e-6·3.8e-4 and x* = 2e-4 − 3.8e-10 = 1.9999962e-4 (by hand).
+/// The multiplier of the strict row is 1, so the first-order gain is
+/// 1e-6·(20 − 3.8e-4) ≈ 2e-5, a tenth of the objective: far above REMARGIN_GAIN.
+#[test]
+fn margin_from_the_design_units() {
+    let mut b = Builder::new("units.lmi");
+    let p = b.scalar("p", 1);
+    let x = b.scalar("x", 2);
+    b.constraint(
+        "strict",
+        3,
+        Relation::Psd,
+        true,
+        vec![vec![lin(0.0, &[(p, 20.0), (x, -1.0)])]],
+    );
+    b.nsd("cap", 4, vec![vec![lin(-1e-5, &[(p, 1.0)])]]);
+    b.maximize(v(x, 1.0), 5);
+    let prob = b.build();
+    let o = solve(&prob);
+    assert!(o.verified(), "{}", report_text(&prob, &o));
+    let got = o.solution.as_ref().unwrap().x[x];
+    assert!(
+        (got - 1.9999962e-4).abs() <= 1e-11,
+        "x = {got}, want 1.9999962e-4 (coefficient margin alone: 1.8e-4)"
+    );
+    let (first, from) = o
+        .strategy
+        .remargin
+        .expect("a re-solve with D from the point");
+    assert!(
+        o.strategy.chosen >= first && from < first,
+        "{:?}",
+        o.strategy
+    );
+    let text = report_text(&prob, &o);
+    assert!(
+        text.contains("margin D from the entry sizes at solve"),
+        "{text}"
+    );
+    let json: serde_json::Value = serde_json::from_str(&report_json(&prob, &o)).unwrap();
+    assert_eq!(
+        json["strategy"]["margin_from_point"]["first_attempt"],
+        first
+    );
+    // Without a gain there is no re-solve: with the cap at 1 the coefficient margin
+    // 2e-5 is 1e-6 of the optimum 20 − 2e-5.
+    let mut b = Builder::new("units.lmi");
+    let p = b.scalar("p", 1);
+    let x = b.scalar("x", 2);
+    b.constraint(
+        "strict",
+        3,
+        Relation::Psd,
+        true,
+        vec![vec![lin(0.0, &[(p, 20.0), (x, -1.0)])]],
+    );
+    b.nsd("cap", 4, vec![vec![lin(-1.0, &[(p, 1.0)])]]);
+    b.maximize(v(x, 1.0), 5);
+    let prob = b.build();
+    let o = solve(&prob);
+    assert!(
+        o.verified() && o.strategy.remargin.is_none(),
+        "{:?}",
+        o.strategy
+    );
 }
