@@ -4,9 +4,13 @@ Formula (deterministic, no randomness), for N friction elements i = 1..N:
     w_i     = 2 i / (N (N + 1))            (weights 1/N(N+1)*2, summing to 1)
     gamma_i = 1e5 * w_i                    [N/m]    (total stiffness 1e5, the paper's mono value)
     delta_i = gamma_i * sqrt(1e5) / 1e5    [N s/m]  (delta_i / gamma_i = 1/sqrt(1e5) for every i)
-Equal delta_i/gamma_i ratios keep specs/gms_servo.lmi feasible for N > 1; N = 1 gives the
-paper's Section 5 data exactly (gamma = 1e5, delta = sqrt(1e5)).  Every other param keeps
-the spec's default.  Use: `lmi solve specs/gms_servo.lmi --data bench/data/gms_n005.json`.
+    r       = 2000                         the pole-disk radius of the feasible variant
+Equal delta_i/gamma_i ratios avoid the SPR conflict of unequal ratios for N > 1 (which
+force pi + P22 = 0); N = 1 gives the paper's Section 5 data (gamma = 1e5, delta =
+sqrt(1e5)) except r.  The paper's r = 10 has no solution (docs/gms/infeasibility.md:
+infeasible for every r <= 296.2 at N = 1), so the benchmark times the feasible variant
+r = 2000, whose N = 1 design and controller are verified.  Every other param keeps the
+spec's default.  Use: `lmi solve specs/gms_servo.lmi --data bench/data/gms_n005.json`.
 """
 
 import json
@@ -21,7 +25,7 @@ def gms_data(n):
     w = [2.0 * i / (n * (n + 1)) for i in range(1, n + 1)]
     gamma = [1e5 * x for x in w]
     delta = [g * math.sqrt(1e5) / 1e5 for g in gamma]
-    return {"N": n, "gamma": gamma, "delta": delta}
+    return {"N": n, "gamma": gamma, "delta": delta, "r": 2000.0}
 
 
 def main(out_dir):
