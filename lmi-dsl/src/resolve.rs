@@ -15,7 +15,7 @@
 use std::collections::HashMap;
 
 use crate::ast::*;
-use crate::builtins::{self, OptionKind};
+use crate::builtins;
 use crate::diagnostics::{Diagnostic, codes, did_you_mean};
 use crate::elaborate::{OverrideValue, Overrides};
 use crate::span::Span;
@@ -260,18 +260,12 @@ impl Resolver<'_> {
             )
             .at(value_span, "")
         };
-        match (spec.kind, value) {
-            (OptionKind::NonNegative, OptionValueAst::Number(x)) if *x >= 0.0 => {}
-            (OptionKind::Positive, OptionValueAst::Number(x)) if *x > 0.0 => {}
-            (OptionKind::Count, OptionValueAst::Number(x)) if *x >= 0.0 && x.fract() == 0.0 => {}
-            (OptionKind::Word(words), OptionValueAst::Word(w)) if words.contains(&w.as_str()) => {}
-            (OptionKind::NonNegative, _) => self.diags.push(bad("a number >= 0".into())),
-            (OptionKind::Positive, _) => self.diags.push(bad("a number > 0".into())),
-            (OptionKind::Count, _) => self.diags.push(bad("an integer >= 0".into())),
-            (OptionKind::Word(words), _) => {
-                let list: Vec<String> = words.iter().map(|w| format!("`{w}`")).collect();
-                self.diags.push(bad(format!("one of {}", list.join(", "))));
-            }
+        let input = match value {
+            OptionValueAst::Number(x) => builtins::OptionInput::Number(*x),
+            OptionValueAst::Word(w) => builtins::OptionInput::Word(w),
+        };
+        if !spec.kind.accepts(input) {
+            self.diags.push(bad(spec.kind.expected()));
         }
     }
 

@@ -19,6 +19,7 @@
 
 use std::collections::BTreeMap;
 
+use lmi_dsl::builtins;
 use lmi_dsl::ir::{Loc, OptionSetting, OptionValue};
 
 use crate::conic::{Cone, ConicProblem};
@@ -133,71 +134,6 @@ impl Default for SolverSettings {
     }
 }
 
-/// The option names this crate understands, with a one-line description each (for
-/// the DSL checker and `--help` texts to mirror).
-pub const KNOWN_OPTIONS: &[(&str, &str)] = &[
-    (
-        "tol_gap_abs",
-        "absolute duality gap tolerance of the solver (number > 0, default 1e-8)",
-    ),
-    (
-        "tol_gap_rel",
-        "relative duality gap tolerance of the solver (number > 0, default 1e-8)",
-    ),
-    (
-        "tol_feas",
-        "primal and dual feasibility tolerance of the solver (number > 0, default 1e-8)",
-    ),
-    (
-        "max_iter",
-        "iteration limit of the solver (integer >= 0, default 200)",
-    ),
-    (
-        "time_limit",
-        "time limit of the solver in seconds (number > 0 or inf, default inf)",
-    ),
-    (
-        "direct_solver",
-        "sparse LDL solver for the KKT systems: faer, qdldl or auto (default faer)",
-    ),
-    (
-        "threads",
-        "threads of the faer KKT solver, 0 lets the solver choose (integer >= 0, default 0)",
-    ),
-    (
-        "verbose",
-        "print the solver's iteration log to stderr: true/false or 1/0 (default false)",
-    ),
-    (
-        "margin",
-        "relative margin mu of strict LMIs, M > 0 becomes M >= mu*D (number >= 0, default 1e-6)",
-    ),
-    (
-        "eq_tol",
-        "relative residual tolerance of equalities in verification (number > 0, default 1e-7)",
-    ),
-    (
-        "psd_tol",
-        "relative eigenvalue tolerance of non-strict LMIs in verification (number > 0, default 1e-7)",
-    ),
-    (
-        "reduce",
-        "remove structurally zero diagonal blocks of non-strict LMIs: true/false (default true)",
-    ),
-    (
-        "eliminate",
-        "eliminate equalities exactly before the solve: true/false (default true)",
-    ),
-    (
-        "scaling",
-        "rescale the problem before solving (exact change of coordinates): auto or none (default auto)",
-    ),
-    (
-        "centre",
-        "after an optimal solve, re-solve within this relative distance of the optimum maximising the strict margins (number >= 0, 0 = off, default 0)",
-    ),
-];
-
 /// A rejected option value, with the location of the `option` statement (`None`
 /// for a command-line override).
 #[derive(Clone, Debug, PartialEq)]
@@ -236,7 +172,7 @@ impl SolverSettings {
         let mut s = SolverSettings::default();
         let mut errors = Vec::new();
         for (name, setting) in options {
-            if KNOWN_OPTIONS.iter().any(|(n, _)| n == name)
+            if builtins::option(name).is_some()
                 && let Err(e) = s.set(name, &setting.value, Some(setting.loc))
             {
                 errors.push(e);
@@ -252,15 +188,15 @@ impl SolverSettings {
     /// Applies a command-line override `name=value` (value text as typed: a number
     /// or a word). Unknown names are an error here, because nobody else checks them.
     pub fn apply_override(&mut self, name: &str, value: &str) -> Result<(), OptionError> {
-        if !KNOWN_OPTIONS.iter().any(|(n, _)| *n == name) {
+        if builtins::option(name).is_none() {
             return Err(OptionError {
                 name: name.to_string(),
                 loc: None,
                 message: format!(
                     "unknown option, expected one of {}",
-                    KNOWN_OPTIONS
+                    builtins::OPTIONS
                         .iter()
-                        .map(|(n, _)| format!("`{n}`"))
+                        .map(|o| format!("`{}`", o.name))
                         .collect::<Vec<_>>()
                         .join(", ")
                 ),
@@ -300,7 +236,9 @@ impl SolverSettings {
         }
     }
 
-    /// Sets one known option from a typed value.
+    /// Sets one option of [`lmi_dsl::builtins::OPTIONS`] from a typed value: the
+    /// value is checked by the table's rule ([`builtins::OptionKind::accepts`], the
+    /// same as the language's), then converted.
     pub fn set(
         &mut self,
         name: &str,
@@ -312,108 +250,60 @@ impl SolverSettings {
             loc,
             message,
         };
-        let positive = |what: &str| -> Result<f64, OptionError> {
-            match value {
-                OptionValue::Number(x) if x.is_finite() && *x > 0.0 => Ok(*x),
-                _ => Err(err(format!("expected {what}, found {}", show(value)))),
-            }
+        let Some(spec) = builtins::option(name) else {
+            return Err(err("unknown option".to_string()));
         };
-        let count = || -> Result<u32, OptionError> {
-            match value {
-                OptionValue::Number(x)
-                    if x.fract() == 0.0 && *x >= 0.0 && *x <= f64::from(u32::MAX) =>
-                {
-                    Ok(*x as u32)
-                }
-                _ => Err(err(format!(
-                    "expected an integer >= 0, found {}",
-                    show(value)
-                ))),
-            }
+        let input = match value {
+            OptionValue::Number(x) => builtins::OptionInput::Number(*x),
+            OptionValue::Word(w) => builtins::OptionInput::Word(w),
         };
-        let boolean = || -> Result<bool, OptionError> {
-            match value {
-                OptionValue::Word(w) if w == "true" => Ok(true),
-                OptionValue::Word(w) if w == "false" => Ok(false),
-                OptionValue::Number(x) if *x == 1.0 => Ok(true),
-                OptionValue::Number(x) if *x == 0.0 => Ok(false),
-                _ => Err(err(format!(
-                    "expected `true`, `false`, `1` or `0`, found {}",
-                    show(value)
-                ))),
-            }
+        if !spec.kind.accepts(input) {
+            return Err(err(format!(
+                "expected {}, found {}",
+                spec.kind.expected(),
+                show(value)
+            )));
+        }
+        let number = || match input {
+            builtins::OptionInput::Number(x) => x,
+            builtins::OptionInput::Word(_) => f64::INFINITY, // `inf`, the only word number
         };
+        let word = || match input {
+            builtins::OptionInput::Word(w) => w,
+            builtins::OptionInput::Number(_) => "",
+        };
+        let boolean = || word() == "true" || number() == 1.0;
         match name {
-            "tol_gap_abs" => self.tol_gap_abs = positive("a positive number")?,
-            "tol_gap_rel" => self.tol_gap_rel = positive("a positive number")?,
-            "tol_feas" => self.tol_feas = positive("a positive number")?,
-            "eq_tol" => self.eq_tol = positive("a positive number")?,
-            "psd_tol" => self.psd_tol = positive("a positive number")?,
-            "max_iter" => self.max_iter = count()?,
-            "threads" => self.threads = count()?,
-            "time_limit" => {
-                self.time_limit = match value {
-                    OptionValue::Number(x) if *x > 0.0 && !x.is_nan() => *x,
-                    OptionValue::Word(w) if w == "inf" => f64::INFINITY,
-                    _ => {
-                        return Err(err(format!(
-                            "expected a positive number of seconds or `inf`, found {}",
-                            show(value)
-                        )));
-                    }
-                }
-            }
-            "margin" => {
-                self.margin = match value {
-                    OptionValue::Number(x) if x.is_finite() && *x >= 0.0 => *x,
-                    _ => {
-                        return Err(err(format!(
-                            "expected a number >= 0, found {}",
-                            show(value)
-                        )));
-                    }
-                }
-            }
+            "tol_gap_abs" => self.tol_gap_abs = number(),
+            "tol_gap_rel" => self.tol_gap_rel = number(),
+            "tol_feas" => self.tol_feas = number(),
+            "eq_tol" => self.eq_tol = number(),
+            "psd_tol" => self.psd_tol = number(),
+            "max_iter" => self.max_iter = number() as u32,
+            "threads" => self.threads = number() as u32,
+            "time_limit" => self.time_limit = number(),
+            "margin" => self.margin = number(),
+            "centre" => self.centre = number(),
             "direct_solver" => {
-                self.direct_solver = match value {
-                    OptionValue::Word(w) if w == "faer" => DirectSolver::Faer,
-                    OptionValue::Word(w) if w == "qdldl" => DirectSolver::Qdldl,
-                    OptionValue::Word(w) if w == "auto" => DirectSolver::Auto,
-                    _ => {
-                        return Err(err(format!(
-                            "expected `faer`, `qdldl` or `auto`, found {}",
-                            show(value)
-                        )));
-                    }
+                self.direct_solver = match word() {
+                    "qdldl" => DirectSolver::Qdldl,
+                    "auto" => DirectSolver::Auto,
+                    _ => DirectSolver::Faer,
                 }
             }
             "scaling" => {
-                self.scaling = match value {
-                    OptionValue::Word(w) if w == "auto" => ScalingMode::Auto,
-                    OptionValue::Word(w) if w == "none" => ScalingMode::None,
-                    _ => {
-                        return Err(err(format!(
-                            "expected `auto` or `none`, found {}",
-                            show(value)
-                        )));
-                    }
+                self.scaling = if word() == "none" {
+                    ScalingMode::None
+                } else {
+                    ScalingMode::Auto
                 }
             }
-            "centre" => {
-                self.centre = match value {
-                    OptionValue::Number(x) if x.is_finite() && *x >= 0.0 => *x,
-                    _ => {
-                        return Err(err(format!(
-                            "expected a number >= 0, found {}",
-                            show(value)
-                        )));
-                    }
-                }
-            }
-            "verbose" => self.verbose = boolean()?,
-            "reduce" => self.reduce = boolean()?,
-            "eliminate" => self.eliminate = boolean()?,
-            _ => return Err(err("unknown option".to_string())),
+            "verbose" => self.verbose = boolean(),
+            "reduce" => self.reduce = boolean(),
+            "eliminate" => self.eliminate = boolean(),
+            // A name in the table without a field here is a bug of this function,
+            // caught by `every_option_of_the_table_is_settable`.
+            _ => return Err(err("option not handled by the solver settings".to_string())),
         }
         Ok(())
     }
@@ -719,7 +609,7 @@ mod tests {
             "3:1: option `max_iter`: expected an integer >= 0, found `2.5`"
         );
         assert_eq!(errs[1].loc, Some(Loc { line: 9, col: 1 }));
-        assert_eq!(errs[1].message, "expected a positive number, found `-1`");
+        assert_eq!(errs[1].message, "expected a number > 0, found `-1`");
     }
 
     #[test]
@@ -743,24 +633,65 @@ mod tests {
         assert!(
             errs[0]
                 .message
-                .starts_with("unknown option, expected one of `tol_gap_abs`")
+                .starts_with("unknown option, expected one of `margin`, `tol_gap_abs`")
         );
         assert_eq!(
             errs[1].to_string(),
-            "option `direct_solver`: expected `faer`, `qdldl` or `auto`, found `mkl`"
+            "option `direct_solver`: expected one of `faer`, `qdldl`, `auto`, found `mkl`"
         );
         assert_eq!(errs[2].message, "expected `name=value`, found `margin`");
     }
 
     #[test]
-    fn every_known_option_is_settable() {
-        for (name, doc) in KNOWN_OPTIONS {
-            assert!(!doc.is_empty());
+    fn every_option_of_the_table_is_settable_with_its_default() {
+        // The table's documented default, set explicitly, gives exactly
+        // `SolverSettings::default()`: the table and the settings agree.
+        for o in builtins::OPTIONS {
+            assert!(!o.doc.is_empty(), "{}", o.name);
             let mut s = SolverSettings::default();
-            let ok = ["1", "true", "faer", "auto"]
-                .iter()
-                .any(|v| s.apply_override(name, v).is_ok());
-            assert!(ok, "{name}");
+            s.apply_override(o.name, o.default)
+                .unwrap_or_else(|e| panic!("{}: {e}", o.name));
+            assert_eq!(s, SolverSettings::default(), "{} = {}", o.name, o.default);
+        }
+    }
+
+    #[test]
+    fn the_language_and_the_settings_accept_the_same_values() {
+        // Every option with a spread of values: the language's checker (an `option`
+        // statement in a spec) and the solver's settings (`--option`) agree on each.
+        let values = [
+            "0",
+            "1",
+            "-1",
+            "0.5",
+            "2.5",
+            "1e-6",
+            "1e300",
+            "4294967296",
+            "inf",
+            "true",
+            "false",
+            "faer",
+            "qdldl",
+            "auto",
+            "none",
+            "mkl",
+        ];
+        for o in builtins::OPTIONS {
+            for v in values {
+                let text = format!(
+                    "option {} = {v};\nvar x: scalar;\nminimize x;\nlmi c: x >= 0;\n",
+                    o.name
+                );
+                let c = lmi_dsl::compile("t.lmi", &text, &[]);
+                let language = !c.diagnostics.iter().any(|d| d.is_error());
+                let solver = SolverSettings::default().apply_override(o.name, v).is_ok();
+                assert_eq!(
+                    language, solver,
+                    "option {} = {v}: language {language}, solver {solver}",
+                    o.name
+                );
+            }
         }
     }
 }
