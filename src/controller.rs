@@ -84,12 +84,12 @@
 
 use std::collections::HashMap;
 
+use lmi_control::synthesis::{self, OutfbVariables, Plant};
+use lmi_control::systems::{self, Matrix, Region};
 use lmi_dsl::affine::Mat;
 use lmi_dsl::ir::{self, LmiProblem, Relation, SynthKind, VarKind};
 use lmi_dsl::synth::Frame;
 use lmi_dsl::{ParamSource, SynthValues};
-use lmi_solver::synthesis::{self, OutfbVariables, Plant};
-use lmi_solver::systems::{self, Matrix, Region};
 use serde_json::{Value, json};
 
 /// The largest relative tolerance a check in original coordinates may use: a check
@@ -362,6 +362,9 @@ pub fn relative_residual(residual: &[f64], terms: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The conversions between the language's matrices (`ir::DenseMatrix`,
+/// `affine::Mat`) and lmi-control's [`Matrix`], which knows no IR: all row-major, the
+/// data is copied as it is.
 fn to_matrix(m: &ir::DenseMatrix) -> Matrix {
     Matrix {
         rows: m.rows,
@@ -1763,6 +1766,34 @@ pub fn report_text(r: &ControllerReport) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The driver's conversions between the IR's matrices and lmi-control's `Matrix`
+    /// keep the row-major layout both ways: [1, 2, 3; 4, 5, 6], entries by hand.
+    #[test]
+    fn matrix_conversions_keep_the_row_major_layout() {
+        let d = ir::DenseMatrix {
+            rows: 2,
+            cols: 3,
+            data: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
+        };
+        let x = to_matrix(&d);
+        assert_eq!((x.rows, x.cols), (2, 3));
+        assert_eq!(x.get(0, 1), 2.0);
+        assert_eq!(x.get(0, 2), 3.0);
+        assert_eq!(x.get(1, 0), 4.0);
+        assert_eq!(x.get(1, 2), 6.0);
+        assert_eq!(x.data, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        // Back to the language's matrix type, and from it again.
+        let back = to_mat(&x);
+        assert_eq!((back.rows, back.cols), (2, 3));
+        assert_eq!(back.get(0, 2), 3.0);
+        assert_eq!(back.get(1, 0), 4.0);
+        assert_eq!(back.data, [1.0, 2.0, 3.0, 4.0, 5.0, 6.0]);
+        let again = from_mat(&back);
+        assert_eq!((again.rows, again.cols), (2, 3));
+        assert_eq!(again.get(1, 1), 5.0);
+        assert_eq!(again, x);
+    }
 
     /// The audit's `spr_weighted.lmi` entry, by hand: the entry is off by 60.5 with
     /// terms of size 39.5 and 100, so its relative residual is 60.5 / 139.5 = 0.43369…

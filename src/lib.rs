@@ -1,6 +1,7 @@
 //! The `lmi` facade: reads spec and data files for the language (which does no file
 //! access itself), chains the two halves of the toolkit, and writes outputs atomically.
 
+pub use lmi_control as control;
 pub use lmi_dsl as dsl;
 pub use lmi_solver as solver;
 

@@ -36,7 +36,7 @@ fn xbound_is_not_checked_as_a_different_statement() {
     else {
         panic!("no outfb controller")
     };
-    let eigs = lmi_solver::systems::eigenvalues(p_tilde).unwrap();
+    let eigs = lmi_control::systems::eigenvalues(p_tilde).unwrap();
     let lmax = eigs.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max);
     assert!(lmax > 8.0, "lambda_max(P~) = {lmax}");
     // The constraints the congruence does carry are checked, with a tolerance within

@@ -34,7 +34,7 @@ fn param(run: &Run, name: &str) -> Mat {
     Mat::from_fn(m.rows, m.cols, |i, j| m.get(i, j))
 }
 
-fn mat(m: &lmi_solver::systems::Matrix) -> Mat {
+fn mat(m: &lmi_control::systems::Matrix) -> Mat {
     Mat::from_fn(m.rows, m.cols, |i, j| m.get(i, j))
 }
 

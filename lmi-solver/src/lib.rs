@@ -29,8 +29,6 @@ pub mod scale;
 pub mod solve;
 pub mod strategy;
 pub mod svec;
-pub mod synthesis;
-pub mod systems;
 pub mod text;
 pub mod verify;
 
@@ -229,8 +227,9 @@ pub const REMARGIN_TRIES: usize = 4;
 /// - with the solver's multipliers of the problem itself at hand, the first-order
 ///   gain `zᵀ(b' − b)` of the looser margin must exceed [`REMARGIN_GAIN`] of the
 ///   objective (`b' − b = μ·(d − d')` on the diagonal rows of strict LMIs);
-/// - otherwise some near-active strict LMI's coefficient margin must be
-///   [`REMARGIN_RATIO`] times its margin in the point's units.
+/// - otherwise (a verified design from the margin problem or the bisection) some
+///   near-active strict LMI's coefficient margin must be [`REMARGIN_RATIO`] times its
+///   margin in the point's units.
 fn margin_reference(
     problem: &LmiProblem,
     outcome: &Outcome,
@@ -272,6 +271,11 @@ fn margin_reference(
             .sum();
         return (gain > REMARGIN_GAIN * raw.obj_primal.abs().max(f64::MIN_POSITIVE))
             .then_some(again);
+    }
+    // Without the problem's own multipliers, only a verified design is worth the
+    // re-solves (a failed run's point says little about the units of a solution).
+    if !outcome.verified() {
+        return None;
     }
     let checks = &outcome.verification.as_ref()?.constraints;
     let off = checks.iter().any(|chk| {

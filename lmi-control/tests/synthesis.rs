@@ -1,4 +1,4 @@
-//! Tests of `lmi_solver::synthesis`. The reference data is built in the forward
+//! Tests of `lmi_control::synthesis`. The reference data is built in the forward
 //! direction: a chosen controller and a chosen P̃ > 0 give (P, Q, Â, B̂, Ĉ, D̂) by
 //! Eq. (37), written out again in this file. The recovery must return a controller
 //! with the same transfer function and the same closed-loop poles (its state-space
@@ -6,12 +6,12 @@
 //! satisfy the identities that define the change of variables,
 //! Π₁ᵀ P̃ Π₁ = [Q, I; I, P] and Π₁ᵀ P̃ Ã Π₁ = [AQ + BĈ, A + BD̂C; Â, PA + B̂C].
 
-use lmi_solver::synthesis::{
+use lmi_control::synthesis::{
     Controller, OutfbVariables, Plant, change_of_variables, closed_loop_a, closed_loop_b,
     closed_loop_c, closed_loop_d, recover_output_feedback, recover_scalar_gain,
     recover_state_feedback,
 };
-use lmi_solver::systems::{
+use lmi_control::systems::{
     Matrix, NumError, cond, eigenvalues, freq_response, lyapunov, min_eig_sym,
 };
 

@@ -15,8 +15,9 @@ use std::fmt;
 use faer::Side;
 use faer::linalg::solvers::Solve;
 
-use crate::systems::{
-    Matrix, NumError, cond, min_eig_sym, require_finite, require_shape, require_square,
+use crate::eigen::min_eig_sym;
+use crate::matrix::{
+    Matrix, NumError, cond, cond_from_sv, require_finite, require_shape, require_square,
     singular_values,
 };
 
@@ -436,7 +437,7 @@ pub fn recover_state_feedback(y: &Matrix, w: &Matrix) -> Result<StateFeedback, N
     let s = singular_values(&ys)?;
     Ok(StateFeedback {
         k,
-        cond_y: crate::systems::cond_from_sv(&s),
+        cond_y: cond_from_sv(&s),
     })
 }
 

@@ -1,9 +1,9 @@
-//! Tests of `lmi_solver::systems` against independently known answers: hand
+//! Tests of `lmi_control::systems` against independently known answers: hand
 //! formulas for first- and second-order systems, a hand-solved Lyapunov equation,
 //! a companion matrix with chosen roots, frequency-domain quadrature for H2, and the
 //! vendored H∞ reference values of bench/instances (computed outside this project).
 
-use lmi_solver::systems::{
+use lmi_control::systems::{
     HinfNorm, Matrix, NumError, Region, cond, controllability_gramian, damping_ratio, eigenvalues,
     freq_response, h2_norm, hinf_norm, min_eig_sym, sigma_max_at,
 };
@@ -421,27 +421,4 @@ fn min_eig_and_cond_by_hand() {
         f64::INFINITY
     );
     assert!(min_eig_sym(&Matrix::zeros(2, 3)).is_err());
-}
-
-#[test]
-fn dense_matrix_conversions_keep_the_row_major_layout() {
-    let d = lmi_dsl::ir::DenseMatrix {
-        rows: 2,
-        cols: 3,
-        data: vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0],
-    };
-    let x = Matrix::try_from(&d).unwrap();
-    assert_eq!(x.get(1, 0), d.get(1, 0));
-    assert_eq!(x.get(0, 2), 3.0);
-    let back: lmi_dsl::ir::DenseMatrix = (&x).into();
-    assert_eq!(back, d);
-    let bad = lmi_dsl::ir::DenseMatrix {
-        rows: 2,
-        cols: 2,
-        data: vec![1.0],
-    };
-    assert!(matches!(
-        Matrix::try_from(&bad),
-        Err(NumError::Shape { .. })
-    ));
 }
