@@ -18,7 +18,7 @@
 //! of boundary it found; conflicts are only named at a certified infeasible end.
 
 use lmi_dsl::ParamSource;
-use lmi_dsl::affine::fmt_num;
+use lmi_dsl::numfmt::fmt_value;
 use lmi_solver::solve::StatusClass;
 
 use crate::explain::{self, Conflict};
@@ -104,7 +104,7 @@ fn probe(
         }
         Err(pipeline::RunFailure::Input(c)) => Err(format!(
             "the spec does not compile with {param} = {}: {}",
-            fmt_num(value),
+            fmt_value(value),
             c.diagnostics
                 .iter()
                 .filter(|d| d.is_error())
@@ -179,7 +179,7 @@ pub fn bisect(
             None => {
                 b.stopped = Some(format!(
                     "at {param} = {} the outcome is {}: stopped with the bracket so far",
-                    fmt_num(mid),
+                    fmt_value(mid),
                     p.status
                 ));
                 break;
@@ -218,7 +218,7 @@ pub fn report_text(b: &Bisection) -> String {
         s.push_str(&format!(
             "  {} = {:<22} {}\n",
             b.param,
-            fmt_num(p.value),
+            fmt_value(p.value),
             match p.side {
                 Some(Side::Feasible) => "feasible (verified)".to_string(),
                 Some(Side::Infeasible) if p.certified_infeasible => {
@@ -237,16 +237,16 @@ pub fn report_text(b: &Bisection) -> String {
             Boundary::Certified => s.push_str(&format!(
                 "bracket: feasible at {} = {}, infeasible at {} = {}\n",
                 b.param,
-                fmt_num(f),
+                fmt_value(f),
                 b.param,
-                fmt_num(i)
+                fmt_value(i)
             )),
             Boundary::Verified => s.push_str(&format!(
                 "bracket: verified at {} = {}, not verified at {} = {} (the boundary of what lmi verifies, not a certified infeasibility boundary)\n",
                 b.param,
-                fmt_num(f),
+                fmt_value(f),
                 b.param,
-                fmt_num(i)
+                fmt_value(i)
             )),
         }
     }

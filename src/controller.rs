@@ -580,7 +580,7 @@ fn construct_checks(
     grams: &[&lmi_dsl::elaborate::ConstructCall],
     paired: &mut Vec<String>,
 ) -> Vec<Check> {
-    use lmi_dsl::affine::fmt_num;
+    use lmi_dsl::numfmt::fmt_report;
     let name = call.constraint.as_str();
     let region = |pa: Option<Matrix>, region: Option<Region>, what: String| -> Check {
         let (Some(pa), Some(region)) = (pa, region) else {
@@ -603,7 +603,7 @@ fn construct_checks(
     };
     let s2 = |k| scalar(&call.args, k);
     let a1 = || arg(&call.args, 1);
-    let show = |v: Option<f64>| v.map_or("?".to_string(), fmt_num);
+    let show = |v: Option<f64>| v.map_or("?".to_string(), fmt_report);
     let check = match call.kind.as_str() {
         "disk" => region(
             a1(),
@@ -662,8 +662,8 @@ fn construct_checks(
                     format!(
                         "{} (norm {} at {} rad/s; certified upper bound shown)",
                         h.method,
-                        fmt_num(h.value),
-                        fmt_num(h.peak_frequency)
+                        fmt_report(h.value),
+                        fmt_report(h.peak_frequency)
                     ),
                 ),
                 Err(e) => failed(name, what, &e.to_string()),
@@ -1131,8 +1131,8 @@ fn lyapunov_check(i: &Inputs) -> Check {
                     if recovery > CAP {
                         format!(
                             "; the recovery error {} is above the cap {}",
-                            lmi_dsl::affine::fmt_num(recovery),
-                            lmi_dsl::affine::fmt_num(CAP)
+                            lmi_dsl::numfmt::fmt_report(recovery),
+                            lmi_dsl::numfmt::fmt_report(CAP)
                         )
                     } else {
                         String::new()
@@ -1633,7 +1633,7 @@ fn mat_text(m: &Matrix, indent: &str) -> String {
     let cells: Vec<Vec<String>> = (0..m.rows)
         .map(|i| {
             (0..m.cols)
-                .map(|j| lmi_dsl::affine::fmt_num(m.get(i, j)))
+                .map(|j| lmi_dsl::numfmt::fmt_report(m.get(i, j)))
                 .collect()
         })
         .collect();
@@ -1648,7 +1648,7 @@ fn mat_text(m: &Matrix, indent: &str) -> String {
 
 /// The readable section of the report.
 pub fn report_text(r: &ControllerReport) -> String {
-    use lmi_dsl::affine::fmt_num;
+    use lmi_dsl::numfmt::fmt_report;
     let mut s = String::new();
     if r.synths.is_empty() {
         return s;
@@ -1671,11 +1671,11 @@ pub fn report_text(r: &ControllerReport) -> String {
                 ));
                 s.push_str(&format!(
                     "    cond(I - PQ) = {}, cond(M) = cond(N) = {} / {}, Eq. (37) residual {}, min eig P~ = {}\n",
-                    fmt_num(*cond_i_minus_pq),
-                    fmt_num(*cond_m),
-                    fmt_num(*cond_n),
-                    fmt_num(*residual),
-                    fmt_num(*p_tilde_min_eig)
+                    fmt_report(*cond_i_minus_pq),
+                    fmt_report(*cond_m),
+                    fmt_report(*cond_n),
+                    fmt_report(*residual),
+                    fmt_report(*p_tilde_min_eig)
                 ));
                 for (n, m) in [("Ac", &k.ac), ("Bc", &k.bc), ("Cc", &k.cc), ("Dc", &k.dc)] {
                     s.push_str(&format!("    {n} =\n{}", mat_text(m, "      ")));
@@ -1685,7 +1685,7 @@ pub fn report_text(r: &ControllerReport) -> String {
                 s.push_str(&format!(
                     "  {}: state feedback K = W inv(Y), cond(Y) = {}\n",
                     sy.name,
-                    fmt_num(*cond_y)
+                    fmt_report(*cond_y)
                 ));
                 s.push_str(&format!("    K =\n{}", mat_text(k, "      ")));
             }
@@ -1693,7 +1693,7 @@ pub fn report_text(r: &ControllerReport) -> String {
                 s.push_str(&format!(
                     "  {}: scalar-Lyapunov gain K = w / p, p = {}\n",
                     sy.name,
-                    fmt_num(*p)
+                    fmt_report(*p)
                 ));
                 s.push_str(&format!("    K =\n{}", mat_text(kappa, "      ")));
             }
@@ -1705,13 +1705,13 @@ pub fn report_text(r: &ControllerReport) -> String {
                 .iter()
                 .map(|(re, im)| {
                     if *im == 0.0 {
-                        fmt_num(*re)
+                        fmt_report(*re)
                     } else {
                         format!(
                             "{} {} {}j",
-                            fmt_num(*re),
+                            fmt_report(*re),
                             if *im < 0.0 { "-" } else { "+" },
-                            fmt_num(im.abs())
+                            fmt_report(im.abs())
                         )
                     }
                 })
@@ -1723,9 +1723,9 @@ pub fn report_text(r: &ControllerReport) -> String {
     for c in &r.checks {
         let numbers = match c.verdict {
             Verdict::Unchecked => String::new(),
-            Verdict::LmiOnly => format!(": {}", fmt_num(c.value)),
-            _ if c.bound.is_nan() => format!(": {}", fmt_num(c.value)),
-            _ => format!(": {} (bound {})", fmt_num(c.value), fmt_num(c.bound)),
+            Verdict::LmiOnly => format!(": {}", fmt_report(c.value)),
+            _ if c.bound.is_nan() => format!(": {}", fmt_report(c.value)),
+            _ => format!(": {} (bound {})", fmt_report(c.value), fmt_report(c.bound)),
         };
         s.push_str(&format!(
             "  {:<18} {:<6} {}{}\n      {}\n",
@@ -1741,7 +1741,7 @@ pub fn report_text(r: &ControllerReport) -> String {
             "analysis of the recovered controller (a fresh Lyapunov matrix, the controller and the other variables fixed; solved and proved like a spec): {}, {} (margin {}, {} attempt{})\n",
             if a.verified { "verified" } else { "NOT verified" },
             a.status,
-            lmi_solver::text::fmt_num(a.margin),
+            lmi_dsl::numfmt::fmt_report(a.margin),
             a.attempts,
             if a.attempts == 1 { "" } else { "s" }
         ));

@@ -484,7 +484,7 @@ fn cmd_simulate(a: &SimulateArgs) -> ExitCode {
     eprintln!(
         "controller from `{}`: kappa = {}, Dc = {:?}",
         a.spec.file,
-        lmi_dsl::affine::fmt_num(design.kappa),
+        lmi_dsl::numfmt::fmt_value(design.kappa),
         design.dc.as_slice()
     );
     match gms_sim::cli::run_simulate_with(&a.sim, &design, &plant) {

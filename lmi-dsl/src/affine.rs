@@ -491,67 +491,9 @@ impl AffMat {
     }
 }
 
-/// Format a number the way every text output of the toolkit does: integers exactly
-/// (up to 1e15), other values with 10 significant digits, plain notation for magnitudes
-/// in [1e-4, 1e10), scientific otherwise, trailing zeros trimmed, `-0` as `0`.
-pub fn fmt_num(x: f64) -> String {
-    if x == 0.0 {
-        return "0".to_string();
-    }
-    if !x.is_finite() {
-        return if x.is_nan() {
-            "NaN".into()
-        } else if x > 0.0 {
-            "inf".into()
-        } else {
-            "-inf".into()
-        };
-    }
-    if x.fract() == 0.0 && x.abs() < 1e15 {
-        return format!("{}", x as i64);
-    }
-    let sci = format!("{:.9e}", x);
-    let (mant, exp) = sci.split_once('e').expect("scientific format");
-    let exp: i32 = exp.parse().expect("exponent");
-    if (-4..10).contains(&exp) {
-        let digits_after = (9 - exp).max(0) as usize;
-        let s = format!("{:.*}", digits_after, x);
-        let s = if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        };
-        if s == "-0" { "0".to_string() } else { s }
-    } else {
-        let mant = if mant.contains('.') {
-            mant.trim_end_matches('0').trim_end_matches('.')
-        } else {
-            mant
-        };
-        format!("{mant}e{exp}")
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn fmt_num_rules() {
-        // Expected strings follow the documented rule, written by hand.
-        assert_eq!(fmt_num(0.0), "0");
-        assert_eq!(fmt_num(-0.0), "0");
-        assert_eq!(fmt_num(3.0), "3");
-        assert_eq!(fmt_num(-12.0), "-12");
-        assert_eq!(fmt_num(0.5), "0.5");
-        assert_eq!(fmt_num(0.1 + 0.2), "0.3");
-        assert_eq!(fmt_num(1e-11), "1e-11");
-        assert_eq!(fmt_num(1e10), "10000000000");
-        assert_eq!(fmt_num(1.5e20), "1.5e20");
-        assert_eq!(fmt_num(std::f64::consts::SQRT_2), "1.414213562");
-        assert_eq!(fmt_num(316.22776601683796), "316.227766");
-        assert_eq!(fmt_num(-2.5e-7), "-2.5e-7");
-    }
 
     #[test]
     fn inverse_of_known_matrix() {

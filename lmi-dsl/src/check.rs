@@ -5,10 +5,10 @@
 //! Input: constraints in IR form. Output: diagnostics; `symmetrize` also rewrites the
 //! matrix so that the IR invariant "LMIs are symmetric entry by entry" holds exactly.
 
-use crate::affine::fmt_num;
 use crate::ast::{Spec, StmtKind};
 use crate::diagnostics::{Diagnostic, codes};
 use crate::ir::{self, Constraint, LinExpr};
+use crate::numfmt::fmt_value;
 use crate::span::{SourceSet, Span};
 
 /// Relative asymmetry below which entries are averaged silently (elaboration round-off).
@@ -97,10 +97,10 @@ pub fn symmetrize(
                         c.name,
                         i + 1,
                         j + 1,
-                        fmt_num(x),
+                        fmt_value(x),
                         j + 1,
                         i + 1,
-                        fmt_num(y)
+                        fmt_value(y)
                     ),
                 )
                 .at(span, "this matrix is not symmetric");
@@ -155,7 +155,7 @@ pub fn symmetrize(
                 j + 1,
                 j + 1,
                 i + 1,
-                fmt_num(r)
+                fmt_value(r)
             ),
         )
         .at(span, "nearly symmetric")
@@ -197,9 +197,9 @@ pub fn warnings(problem: &ir::LmiProblem, spec: &Spec, _sources: &SourceSet) -> 
                         format!(
                             "constraint `{}` is badly scaled: its coefficients range from {} to {} (ratio {})",
                             c.name,
-                            fmt_num(lo),
-                            fmt_num(hi),
-                            fmt_num(hi / lo)
+                            fmt_value(lo),
+                            fmt_value(hi),
+                            fmt_value(hi / lo)
                         ),
                     )
                     .at(span, "coefficients span more than 8 orders of magnitude")
@@ -255,10 +255,10 @@ pub fn warnings(problem: &ir::LmiProblem, spec: &Spec, _sources: &SourceSet) -> 
                         format!(
                             "the margin of `{}` swamps its explicit constant {} in diagonal entry ({}, {}): margin·scale = {}",
                             c.name,
-                            fmt_num(e.constant),
+                            fmt_value(e.constant),
                             i + 1,
                             i + 1,
-                            fmt_num(mu * d)
+                            fmt_value(mu * d)
                         ),
                     )
                     .at(span, "margins are relative to each entry's largest coefficient")

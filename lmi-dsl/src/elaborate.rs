@@ -1113,7 +1113,7 @@ impl<'a> Elab<'a> {
                     codes::BAD_SIZE,
                     format!(
                         "a size must be a positive integer, found {}",
-                        crate::affine::fmt_num(x)
+                        crate::numfmt::fmt_value(x)
                     ),
                 )
                 .at(e.span, ""),

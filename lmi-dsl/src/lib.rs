@@ -19,6 +19,7 @@ pub mod data;
 pub mod diagnostics;
 pub mod elaborate;
 pub mod ir;
+pub mod numfmt;
 pub mod pretty;
 pub mod resolve;
 pub mod span;

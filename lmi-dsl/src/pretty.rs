@@ -1,17 +1,17 @@
 //! Readable, deterministic text for the stages: the AST (`--emit ast`) and the IR
 //! (`--emit ir`). Both are versioned (`lmi-ast/1`, `lmi-ir/1`) and used by snapshots.
 //!
-//! Numbers follow [`crate::affine::fmt_num`]; expressions print fully parenthesised
+//! Numbers follow [`crate::numfmt::fmt_value`]; expressions print fully parenthesised
 //! where precedence would otherwise be implicit, so the tree is visible in the text.
 
-use crate::affine::fmt_num;
 use crate::ast::*;
 use crate::ir::{self, LinExpr, LmiProblem, Relation, VarKind};
+use crate::numfmt::fmt_value;
 use crate::span::SourceSet;
 
 pub fn expr_to_string(e: &Expr) -> String {
     match &e.kind {
-        ExprKind::Number(x) => fmt_num(*x),
+        ExprKind::Number(x) => fmt_value(*x),
         ExprKind::Name(n) => n.clone(),
         ExprKind::Neg(a) => format!("(-{})", expr_to_string(a)),
         ExprKind::Binary(op, a, b) => format!(
@@ -139,7 +139,7 @@ pub fn spec_to_text(spec: &Spec, sources: &SourceSet) -> String {
                 "option {} = {}",
                 name.name,
                 match value {
-                    OptionValueAst::Number(x) => fmt_num(*x),
+                    OptionValueAst::Number(x) => fmt_value(*x),
                     OptionValueAst::Word(w) => w.clone(),
                 }
             ),
@@ -181,16 +181,16 @@ pub fn lin_to_string(e: &LinExpr, p: &LmiProblem) -> String {
         if mag == 1.0 {
             s.push_str(&name);
         } else {
-            s.push_str(&format!("{}*{name}", fmt_num(mag)));
+            s.push_str(&format!("{}*{name}", fmt_value(mag)));
         }
     }
     if e.constant != 0.0 || e.terms.is_empty() {
         if e.terms.is_empty() {
-            s.push_str(&fmt_num(e.constant));
+            s.push_str(&fmt_value(e.constant));
         } else if e.constant < 0.0 {
-            s.push_str(&format!(" - {}", fmt_num(-e.constant)));
+            s.push_str(&format!(" - {}", fmt_value(-e.constant)));
         } else {
-            s.push_str(&format!(" + {}", fmt_num(e.constant)));
+            s.push_str(&format!(" + {}", fmt_value(e.constant)));
         }
     }
     s
@@ -212,7 +212,7 @@ pub fn problem_to_text(p: &LmiProblem) -> String {
     if !p.params.is_empty() {
         out.push_str("params:\n");
         for (n, m) in &p.params {
-            let vals: Vec<String> = m.data.iter().map(|x| fmt_num(*x)).collect();
+            let vals: Vec<String> = m.data.iter().map(|x| fmt_value(*x)).collect();
             if m.rows * m.cols == 1 {
                 out.push_str(&format!("  {n} = {}\n", vals[0]));
             } else {
@@ -252,7 +252,7 @@ pub fn problem_to_text(p: &LmiProblem) -> String {
             "lmi"
         };
         let margin = match c.margin {
-            Some(m) => format!(", margin {}", fmt_num(m)),
+            Some(m) => format!(", margin {}", fmt_value(m)),
             None => String::new(),
         };
         let origin = match &c.origin {
@@ -309,7 +309,7 @@ pub fn problem_to_text(p: &LmiProblem) -> String {
         out.push_str("options:\n");
         for (k, v) in &p.options {
             let val = match &v.value {
-                ir::OptionValue::Number(x) => fmt_num(*x),
+                ir::OptionValue::Number(x) => fmt_value(*x),
                 ir::OptionValue::Word(w) => w.clone(),
             };
             out.push_str(&format!("  {k} = {val}\n"));

@@ -44,7 +44,7 @@ use std::borrow::Cow;
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense};
 
 use crate::conic::{BlockPos, Cone, ConeOrigin, ConicProblem, Margin, Provenance, RowOrigin};
-use crate::eliminate::{Elimination, eliminate};
+use crate::eliminate::{Elimination, eliminate, equality_entries};
 use crate::reduce::{Derived, EntryMap, reduce};
 use crate::solve::SolverSettings;
 use crate::svec;
@@ -97,7 +97,7 @@ impl std::fmt::Display for CompileError {
             } => write!(
                 f,
                 "{loc}: margin of `{constraint}`: expected a number >= 0, found `{}`",
-                crate::text::fmt_num(*value)
+                lmi_dsl::numfmt::fmt_report(*value)
             ),
             CompileError::NonFinite { constraint, loc } => {
                 write!(
@@ -110,24 +110,6 @@ impl std::fmt::Display for CompileError {
 }
 
 impl std::error::Error for CompileError {}
-
-/// The entries of an equality that become rows, in row-major order: every entry that
-/// is not structurally zero, of a square equality that is symmetric entry by entry
-/// only the upper triangle (the lower one repeats it).
-pub fn equality_entries(m: &lmi_dsl::ir::AffineMatrix) -> Vec<(usize, usize)> {
-    let symmetric =
-        m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
-    let mut out = Vec::new();
-    for i in 0..m.rows {
-        let j0 = if symmetric { i } else { 0 };
-        for j in j0..m.cols {
-            if !m.get(i, j).is_zero() {
-                out.push((i, j));
-            }
-        }
-    }
-    out
-}
 
 /// `dᵢ` of the strict margin: the largest absolute coefficient of entry `(i,i)`, or
 /// `1` when the entry is structurally zero.
@@ -463,7 +445,7 @@ fn elimination_notes(e: &Elimination, rewritten: &[Cow<'_, Constraint>]) -> Vec<
             "the equalities {} are inconsistent: an exact combination of {} of their rows reduces to 0 = {} (certified infeasible)",
             names(&mut inc.combination.iter().map(|c| c.0)),
             inc.combination.len(),
-            crate::text::fmt_num(crate::eliminate::to_f64(&inc.constant))
+            lmi_dsl::numfmt::fmt_report(crate::eliminate::to_f64(&inc.constant))
         ));
     }
     out

@@ -294,6 +294,24 @@ pub fn exact_point_of(x: &[BigRational]) -> ExactPoint {
     }
 }
 
+/// The entries of an equality that become rows, in row-major order: every entry that
+/// is not structurally zero, of a square equality that is symmetric entry by entry
+/// only the upper triangle (the lower one repeats it).
+pub fn equality_entries(m: &lmi_dsl::ir::AffineMatrix) -> Vec<(usize, usize)> {
+    let symmetric =
+        m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
+    let mut out = Vec::new();
+    for i in 0..m.rows {
+        let j0 = if symmetric { i } else { 0 };
+        for j in j0..m.cols {
+            if !m.get(i, j).is_zero() {
+                out.push((i, j));
+            }
+        }
+    }
+    out
+}
+
 /// The equality rows of `constraints` (see the module docs), with their origin.
 fn equality_rows(constraints: &[&Constraint]) -> Option<Vec<(Form, RowOrigin)>> {
     let mut rows = Vec::new();
@@ -301,7 +319,7 @@ fn equality_rows(constraints: &[&Constraint]) -> Option<Vec<(Form, RowOrigin)>> 
         if c.relation != Relation::Eq {
             continue;
         }
-        for (i, j) in crate::compile::equality_entries(&c.matrix) {
+        for (i, j) in equality_entries(&c.matrix) {
             rows.push((Form::of(c.matrix.get(i, j))?, (ci, (i, j))));
         }
     }
@@ -561,89 +579,4 @@ pub fn eliminate(
         constraints: out_constraints,
         objective: out_objective,
     }))
-}
-
-/// The multipliers of the eliminated equalities. `kept` is the same problem compiled
-/// without elimination (every equality entry a `Zero` row); `z` holds the multipliers
-/// of its LMI rows (copied from the solve); the `Zero` rows are filled so that
-/// `q + Aᵀz` (`q = 0` for an infeasibility certificate) vanishes on the eliminated
-/// unknowns: `Σ_p λ_p A[row_p, var_q] = −(q + A_Lᵀ z_L)[var_q]` for every pivot `q`, a
-/// square system
-/// that is nonsingular (it is the pivot block the elimination reduced). The remaining
-/// columns then vanish as well, up to the solver's accuracy, because `Σ zᵣaᵣ` lies in
-/// the row space of the equalities; the exact repair takes it from there. Rows the
-/// elimination found dependent keep multiplier 0.
-pub fn equality_multipliers(
-    kept: &crate::compile::Compiled,
-    elim: &Elimination,
-    q: Option<&[f64]>,
-    z: &mut [f64],
-) {
-    let conic = &kept.conic;
-    let rows: Vec<usize> = elim
-        .pivots
-        .iter()
-        .filter_map(|p| {
-            let (ci, entry) = p.from;
-            kept.provenance.rows.iter().enumerate().find_map(|(r, ro)| {
-                let cone = &kept.provenance.cones[ro.cone];
-                (cone.constraint == ci
-                    && ro.entry == entry
-                    && matches!(cone.cone, crate::conic::Cone::Zero(_)))
-                .then_some(r)
-            })
-        })
-        .collect();
-    if rows.len() != elim.pivots.len() {
-        return;
-    }
-    let n = rows.len();
-    let col: std::collections::BTreeMap<usize, usize> = elim
-        .pivots
-        .iter()
-        .enumerate()
-        .map(|(q, p)| (p.var, q))
-        .collect();
-    for &r in &rows {
-        z[r] = 0.0;
-    }
-    let atz = conic.at_times(z);
-    let rhs: Vec<f64> = elim
-        .pivots
-        .iter()
-        .map(|p| -atz[p.var] - q.map_or(0.0, |q| q[p.var]))
-        .collect();
-    let mut a = vec![0.0; n * n];
-    for (k, &r) in rows.iter().enumerate() {
-        for (c, v) in conic.row(r) {
-            if let Some(&q) = col.get(&c) {
-                a[q * n + k] = v;
-            }
-        }
-    }
-    if let Some(lambda) = crate::certificate::solve_f64(a, rhs, n) {
-        for (k, &r) in rows.iter().enumerate() {
-            z[r] = lambda[k];
-        }
-    }
-}
-
-/// Maps the multipliers of the solve (rows of `compiled`, with elimination) onto the
-/// rows of `kept` (the same problem without it): cone for cone, by rewritten
-/// constraint; `Zero` rows at 0. `None` when a cone has no counterpart.
-pub fn map_multipliers(
-    compiled: &crate::compile::Compiled,
-    kept: &crate::compile::Compiled,
-    z: &[f64],
-) -> Option<Vec<f64>> {
-    let mut out = vec![0.0; kept.conic.n_rows()];
-    for origin in &compiled.provenance.cones {
-        let target = kept
-            .provenance
-            .cones
-            .iter()
-            .find(|c| c.constraint == origin.constraint && c.cone == origin.cone)?;
-        out[target.rows.clone()].copy_from_slice(&z[origin.rows.clone()]);
-    }
-    Some(out)
 }

@@ -21,6 +21,7 @@ pub mod compile;
 pub mod conic;
 pub mod eliminate;
 pub mod export;
+pub mod multipliers;
 pub mod proof;
 pub mod reduce;
 pub mod report;
@@ -95,7 +96,7 @@ impl Outcome {
 /// The duals of equalities that were eliminated before the solve: the solution's duals
 /// are rebuilt on the problem compiled without elimination, the equality multipliers
 /// solved from stationarity on the elimination's pivot block
-/// ([`eliminate::equality_multipliers`]). Unchanged when nothing was eliminated or the
+/// ([`multipliers::equality_multipliers`]). Unchanged when nothing was eliminated or the
 /// map does not apply.
 fn restore_equality_duals(
     problem: &LmiProblem,
@@ -116,10 +117,10 @@ fn restore_equality_duals(
     let Ok(kept) = compile(problem, &kept_settings) else {
         return;
     };
-    let Some(mut z) = eliminate::map_multipliers(compiled, &kept, &raw.z) else {
+    let Some(mut z) = multipliers::map_multipliers(compiled, &kept, &raw.z) else {
         return;
     };
-    eliminate::equality_multipliers(&kept, elim, Some(&kept.conic.q), &mut z);
+    multipliers::equality_multipliers(&kept, elim, Some(&kept.conic.q), &mut z);
     let mut kept_raw = raw.clone();
     kept_raw.x = sol.x.clone();
     kept_raw.z = z;

@@ -101,8 +101,8 @@ use serde::Serialize;
 use crate::Outcome;
 use crate::certificate::Claim;
 use crate::solve::{Certificate, StatusClass};
-use crate::text::fmt_num;
 use crate::verify::{ConstraintCheck, Evidence};
+use lmi_dsl::numfmt::fmt_report;
 
 /// Version tag of the JSON report.
 pub const REPORT_FORMAT: &str = "lmi-report/1";
@@ -175,9 +175,9 @@ fn certificate_weights(outcome: &Outcome) -> Vec<(String, f64)> {
         .collect()
 }
 
-/// A dense matrix as aligned rows (each number by [`fmt_num`], right-aligned).
+/// A dense matrix as aligned rows (each number by [`fmt_report`], right-aligned).
 fn matrix_lines(m: &DenseMatrix) -> Vec<String> {
-    let cells: Vec<String> = m.data.iter().map(|&v| fmt_num(v)).collect();
+    let cells: Vec<String> = m.data.iter().map(|&v| fmt_report(v)).collect();
     let width = cells.iter().map(|c| c.len()).max().unwrap_or(1);
     (0..m.rows)
         .map(|i| {
@@ -208,14 +208,14 @@ fn evidence_numbers(c: &ConstraintCheck) -> String {
         } => match margin {
             Some(mu) => format!(
                 "min eig (scaled) {}, margin {}, tol {}",
-                fmt_num(*min_eig),
-                fmt_num(*mu),
-                fmt_num(*tol)
+                fmt_report(*min_eig),
+                fmt_report(*mu),
+                fmt_report(*tol)
             ),
             None => format!(
                 "min eig (scaled) {}, tol {}",
-                fmt_num(*min_eig),
-                fmt_num(*tol)
+                fmt_report(*min_eig),
+                fmt_report(*tol)
             ),
         },
         Evidence::Equality {
@@ -225,9 +225,9 @@ fn evidence_numbers(c: &ConstraintCheck) -> String {
             ..
         } => format!(
             "residual {}, relative {}, tol {}",
-            fmt_num(*max_abs),
-            fmt_num(*max_rel),
-            fmt_num(*tol)
+            fmt_report(*max_abs),
+            fmt_report(*max_rel),
+            fmt_report(*tol)
         ),
     }
 }
@@ -345,23 +345,23 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             .map(|c| {
                 format!(
                     " (recomputed {}, solver {}{})",
-                    fmt_num(c.recomputed),
-                    fmt_num(c.reported),
+                    fmt_report(c.recomputed),
+                    fmt_report(c.reported),
                     if c.consistent { "" } else { ", INCONSISTENT" }
                 )
             })
             .unwrap_or_default();
-        let _ = writeln!(out, "objective: {sense} {}{check}", fmt_num(val));
+        let _ = writeln!(out, "objective: {sense} {}{check}", fmt_report(val));
         let chosen = outcome.strategy.chosen();
         if let Some(o) = &chosen.optimality {
             let conic = &outcome.compiled.conic;
             let _ = writeln!(
                 out,
                 "optimality: relative gap {} in original units (primal {}, projected dual {}; tolerance {}{}): {}",
-                fmt_num(o.rel_gap),
-                fmt_num(conic.obj_sign * o.primal + conic.obj_const),
-                fmt_num(conic.obj_sign * o.dual + conic.obj_const),
-                fmt_num(chosen.optimality_tol()),
+                fmt_report(o.rel_gap),
+                fmt_report(conic.obj_sign * o.primal + conic.obj_const),
+                fmt_report(conic.obj_sign * o.dual + conic.obj_const),
+                fmt_report(chosen.optimality_tol()),
                 if chosen.relaxed {
                     ", relaxed with the gap tolerances"
                 } else {
@@ -380,7 +380,7 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             let _ = writeln!(
                 out,
                 "certificate: primal infeasibility, b'z = {} (z in the dual cone, A'z ~ 0)",
-                fmt_num(b_dot_z)
+                fmt_report(b_dot_z)
             );
             if let Some(c) = &outcome.certificate_check {
                 let claim = match c.claim {
@@ -388,22 +388,22 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                     Claim::InfeasibleWithMargin => "infeasible WITH THE MARGIN only: no point satisfies the strict LMIs with their margins (exact certificate); NOT proved infeasible".to_string(),
                     Claim::NoPointWithin => format!(
                         "NOT valid as a proof of infeasibility: no feasible point with |x|_inf < {} (rigorous bound), a feasible point may exist beyond",
-                        fmt_num(c.radius)
+                        fmt_report(c.radius)
                     ),
                     Claim::Nothing | Claim::Ray => "NOT valid: it shows nothing".to_string(),
                 };
                 let _ = writeln!(
                     out,
                     "  certificate check: {claim} (after projection onto the dual cone, unscaled: b'z = {}, |A'z|_1 = {})",
-                    fmt_num(c.value),
-                    fmt_num(c.residual),
+                    fmt_report(c.value),
+                    fmt_report(c.residual),
                 );
                 if let Some(e) = &c.exact {
                     let _ = writeln!(
                         out,
                         "  exact repair: {} ({} ms)",
                         e.note,
-                        fmt_num((e.seconds * 1e3 * 1e3).round() / 1e3)
+                        fmt_report((e.seconds * 1e3 * 1e3).round() / 1e3)
                     );
                     if e.proved && !e.support.is_empty() {
                         let _ = writeln!(
@@ -426,7 +426,7 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             }
             let names: Vec<String> = certificate_weights(outcome)
                 .into_iter()
-                .map(|(n, w)| format!("`{n}` ({})", fmt_num(w)))
+                .map(|(n, w)| format!("`{n}` ({})", fmt_report(w)))
                 .collect();
             if !names.is_empty() {
                 let _ = writeln!(
@@ -440,7 +440,7 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
             let _ = writeln!(
                 out,
                 "certificate: unbounded direction x with q'x = {} (objective decreases along it)",
-                fmt_num(q_dot_x)
+                fmt_report(q_dot_x)
             );
             if let Some(c) = &outcome.certificate_check {
                 let _ = writeln!(
@@ -451,7 +451,7 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                     } else {
                         "NOT within tolerance"
                     },
-                    fmt_num(c.residual)
+                    fmt_report(c.residual)
                 );
             }
         }

@@ -156,7 +156,7 @@ impl std::error::Error for OptionError {}
 
 fn show(v: &OptionValue) -> String {
     match v {
-        OptionValue::Number(x) => format!("`{}`", crate::text::fmt_num(*x)),
+        OptionValue::Number(x) => format!("`{}`", lmi_dsl::numfmt::fmt_report(*x)),
         OptionValue::Word(w) => format!("`{w}`"),
     }
 }

@@ -231,8 +231,8 @@ impl Strategy {
             r.map_or("1".to_string(), |(lo, hi)| {
                 format!(
                     "{} … {}",
-                    crate::text::fmt_num(lo),
-                    crate::text::fmt_num(hi)
+                    lmi_dsl::numfmt::fmt_report(lo),
+                    lmi_dsl::numfmt::fmt_report(hi)
                 )
             })
         };
@@ -245,14 +245,14 @@ impl Strategy {
                     a.bisection.map_or(String::new(), |b| format!(
                         "; none verified with the objective bounded by {} (a search bound, \
                          not a proved lower bound)",
-                        crate::text::fmt_num(b.1)
+                        lmi_dsl::numfmt::fmt_report(b.1)
                     ))
                 ),
                 Pass::Margin => format!(
                     "margin problem (objective dropped, strict margin maximised{})",
                     a.margin_gain.map_or(String::new(), |t| format!(
                         ": extra margin t = {}",
-                        crate::text::fmt_num(t)
+                        lmi_dsl::numfmt::fmt_report(t)
                     ))
                 ),
                 p => format!(
@@ -268,7 +268,7 @@ impl Strategy {
                     // in the choice of the answer.
                     Some(o) => format!(
                         "verified, optimality gap in original units {}{}",
-                        crate::text::fmt_num(o.rel_gap),
+                        lmi_dsl::numfmt::fmt_report(o.rel_gap),
                         if a.optimal() {
                             ""
                         } else {
@@ -282,7 +282,10 @@ impl Strategy {
             } else {
                 match a.weakest {
                     Some(Verdict::Violated { by }) => {
-                        format!("not verified (violated by {})", crate::text::fmt_num(by))
+                        format!(
+                            "not verified (violated by {})",
+                            lmi_dsl::numfmt::fmt_report(by)
+                        )
                     }
                     Some(_) => "not verified (objective inconsistent)".to_string(),
                     None => "no point".to_string(),
@@ -311,13 +314,13 @@ impl Strategy {
         }
         if let Some(c) = &self.centring {
             out.push(match c.skipped {
-                Some(why) => format!("centring (tau {}): skipped, {why}", crate::text::fmt_num(c.tau)),
+                Some(why) => format!("centring (tau {}): skipped, {why}", lmi_dsl::numfmt::fmt_report(c.tau)),
                 None => format!(
                     "centring (tau {}): optimum {}, centred objective {}, margin gain {}, {} in {} iterations, {}",
-                    crate::text::fmt_num(c.tau),
-                    crate::text::fmt_num(c.optimum),
-                    crate::text::fmt_num(c.objective),
-                    crate::text::fmt_num(c.margin_gain),
+                    lmi_dsl::numfmt::fmt_report(c.tau),
+                    lmi_dsl::numfmt::fmt_report(c.optimum),
+                    lmi_dsl::numfmt::fmt_report(c.objective),
+                    lmi_dsl::numfmt::fmt_report(c.margin_gain),
                     c.status.raw_name(),
                     c.iterations,
                     match (c.adopted, c.optimum_verified) {

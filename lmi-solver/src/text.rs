@@ -1,16 +1,10 @@
 //! Deterministic text forms: the compiled-problem snapshot `lmi-conic/1`
 //! ([`conic_to_text`], `--emit conic`), a plain dump of an IR problem
-//! ([`problem_to_text`], used by the rewrite tests) and the one number format.
+//! ([`problem_to_text`], used by the rewrite tests) (numbers in the report format).
 //!
 //! Stage: `&LmiProblem` + [`Compiled`] → `String`. Same input, same bytes.
 //!
-//! Numbers ([`fmt_num`]): a finite integral value below `1e15` in magnitude prints
-//! exactly (`3`, `-12`); any other value prints with 7 significant digits, in fixed
-//! notation when its decimal exponent is in `-5..=6` (`0.7071068`, `1.414214`) and in
-//! scientific notation otherwise (`1e-6`, `2.5e-11`, `1.234568e10`), trailing zeros
-//! trimmed, except that a rounded value never prints like an exact integer
-//! (`1.99999999` prints `2.000000`). `-0` prints as `0`; non-finite values as
-//! `NaN`, `inf`, `-inf`.
+//! Numbers: [`fmt_report`] (7 significant digits, documented in `lmi_dsl::numfmt`).
 //!
 //! Indices: unknowns `x0, x1, …` and solver rows are 0-based (as handed to the
 //! solver); matrix entries `(i,j)` and source names `P[1,2]` are 1-based (as the
@@ -19,64 +13,13 @@
 use std::fmt::Write as _;
 
 use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense, VarKind};
+use lmi_dsl::numfmt::fmt_report;
 
 use crate::compile::Compiled;
 use crate::conic::Cone;
 
 /// Version tag on the first line of [`conic_to_text`].
 pub const CONIC_FORMAT: &str = "lmi-conic/1";
-
-/// Formats a number by the rule in the module documentation.
-///
-/// Deliberately not `lmi_dsl::affine::fmt_num` (diagnostics and `--emit ir`): that one
-/// prints 10 significant digits, in fixed notation for exponents `-4..=9`, and lets a
-/// rounded value look like an integer (`SQRT_2` → `1.414213562`, `1.5e-5` → `1.5e-5`,
-/// `1.99999999999` → `2`), where this one prints 7 digits, fixed for `-5..=6`, and
-/// keeps a rounded `4.9999995` (`5.000000`) distinct from an exact `5`. Every
-/// `lmi-conic/1` snapshot and solve report depends on this rule.
-pub fn fmt_num(x: f64) -> String {
-    if x.is_nan() {
-        return "NaN".into();
-    }
-    if x.is_infinite() {
-        return if x > 0.0 { "inf".into() } else { "-inf".into() };
-    }
-    if x == 0.0 {
-        return "0".into();
-    }
-    if x.fract() == 0.0 && x.abs() < 1e15 {
-        return format!("{x:.0}");
-    }
-    let sci = format!("{x:.6e}");
-    let (mant, exp) = sci.split_once('e').expect("`{:e}` always has an exponent");
-    let exp: i32 = exp.parse().expect("exponent is an integer");
-    if (-5..=6).contains(&exp) {
-        let decimals = (6 - exp) as usize;
-        let fixed = format!("{x:.decimals$}");
-        let trimmed = trim_zeros(&fixed);
-        if trimmed.contains('.') {
-            trimmed.to_string()
-        } else {
-            // Rounding produced an integral-looking value: keep the digits so that it
-            // cannot be mistaken for an exact integer.
-            if fixed.contains('.') {
-                fixed
-            } else {
-                format!("{fixed}.0")
-            }
-        }
-    } else {
-        format!("{}e{exp}", trim_zeros(mant))
-    }
-}
-
-fn trim_zeros(s: &str) -> &str {
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        s
-    }
-}
 
 /// Appends ` + c*x3`, ` - x4`, … for one term (`first`: no leading operator).
 fn push_term(out: &mut String, coef: f64, var: &str, first: bool) {
@@ -92,7 +35,7 @@ fn push_term(out: &mut String, coef: f64, var: &str, first: bool) {
         (false, false) => out.push_str(" + "),
     }
     if mag != 1.0 {
-        out.push_str(&fmt_num(mag));
+        out.push_str(&fmt_report(mag));
         out.push('*');
     }
     out.push_str(var);
@@ -108,7 +51,7 @@ fn lin_to_text_as(e: &LinExpr, prefix: &str) -> String {
     let mut out = String::new();
     let mut first = true;
     if e.constant != 0.0 {
-        out.push_str(&fmt_num(e.constant));
+        out.push_str(&fmt_report(e.constant));
         first = false;
     }
     for &(id, c) in &e.terms {
@@ -281,7 +224,7 @@ pub fn problem_to_text(p: &LmiProblem) -> String {
     for c in &p.constraints {
         let margin = c
             .margin
-            .map(|m| format!(", margin {}", fmt_num(m)))
+            .map(|m| format!(", margin {}", fmt_report(m)))
             .unwrap_or_default();
         let _ = writeln!(
             out,
@@ -352,8 +295,8 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
     let _ = writeln!(
         out,
         "  conic: q'x = {q}, obj_sign {}, obj_const {}",
-        fmt_num(conic.obj_sign),
-        fmt_num(conic.obj_const)
+        fmt_report(conic.obj_sign),
+        fmt_report(conic.obj_const)
     );
     if compiled.reduction_applied || !compiled.notes.is_empty() {
         out.push('\n');
@@ -399,9 +342,9 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
                 let _ = writeln!(
                     out,
                     "  margin mu {} (relative), D = diag(d), d in [{}, {}]",
-                    fmt_num(m.mu),
-                    fmt_num(lo),
-                    fmt_num(hi)
+                    fmt_report(m.mu),
+                    fmt_report(lo),
+                    fmt_report(hi)
                 );
             }
             None => {
@@ -418,7 +361,7 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
                 "    {r:>4}  ({},{})  {} |",
                 ro.original_entry.0 + 1,
                 ro.original_entry.1 + 1,
-                fmt_num(conic.b[r])
+                fmt_report(conic.b[r])
             );
             let mut any = false;
             for (c, v) in conic.row(r) {
@@ -454,7 +397,7 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
                 (lo.min(v), hi.max(v))
             });
         if lo.is_finite() {
-            format!("[{}, {}]", fmt_num(lo), fmt_num(hi))
+            format!("[{}, {}]", fmt_report(lo), fmt_report(hi))
         } else {
             "none".into()
         }
@@ -475,38 +418,4 @@ pub fn conic_to_text(original: &LmiProblem, compiled: &Compiled) -> String {
         range(&mut conic.q.iter().copied()),
     );
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::fmt_num;
-
-    #[test]
-    fn number_rule() {
-        // Expected strings written by hand from the rule in the module docs.
-        let cases = [
-            (0.0, "0"),
-            (-0.0, "0"),
-            (3.0, "3"),
-            (-12.0, "-12"),
-            (1e14, "100000000000000"),
-            (1e15, "1e15"),
-            (0.5, "0.5"),
-            (std::f64::consts::SQRT_2, "1.414214"),
-            (std::f64::consts::FRAC_1_SQRT_2, "0.7071068"),
-            (-2.0 * std::f64::consts::SQRT_2, "-2.828427"),
-            (1e-6, "1e-6"),
-            (2.5e-11, "2.5e-11"),
-            (1.5e-5, "0.000015"),
-            (12345678.9, "1.234568e7"),
-            (1234567.5, "1234568.0"),
-            (1.99999999, "2.000000"),
-            (0.1 + 0.2, "0.3"),
-            (f64::NAN, "NaN"),
-            (f64::NEG_INFINITY, "-inf"),
-        ];
-        for (x, s) in cases {
-            assert_eq!(fmt_num(x), s, "{x:e}");
-        }
-    }
 }

@@ -202,7 +202,7 @@ impl Proof {
                 exact_zero: true, ..
             } => "exact residual 0".to_string(),
             Proof::Equality { max_abs, .. } => {
-                format!("exact residual {}", crate::text::fmt_num(*max_abs))
+                format!("exact residual {}", lmi_dsl::numfmt::fmt_report(*max_abs))
             }
             Proof::NotFinite => "not finite".to_string(),
         }

@@ -60,7 +60,7 @@ impl<'a> Elab<'a> {
                             codes::NUMERIC,
                             format!(
                                 "`{name}` of {} is not a finite number",
-                                crate::affine::fmt_num(m.data[bad])
+                                crate::numfmt::fmt_value(m.data[bad])
                             ),
                         )
                         .at(args[0].span, ""),

@@ -502,7 +502,7 @@ impl<'a> Elab<'a> {
                                 codes::INDEX_RANGE,
                                 format!(
                                     "index {} is out of range: the matrix has {dim} {what}{}",
-                                    crate::affine::fmt_num(k),
+                                    crate::numfmt::fmt_value(k),
                                     if dim == 1 { "" } else { "s" }
                                 ),
                             )
@@ -525,7 +525,7 @@ impl<'a> Elab<'a> {
                                         codes::INDEX_RANGE,
                                         format!(
                                             "index {} is out of range: the matrix has {dim} {what}{}",
-                                            crate::affine::fmt_num(k),
+                                            crate::numfmt::fmt_value(k),
                                             if dim == 1 { "" } else { "s" }
                                         ),
                                     )

@@ -327,10 +327,10 @@ pub fn certify_compiled(
     let Ok(kept) = crate::compile::compile(problem, &kept_settings) else {
         return certify(problem, compiled, raw);
     };
-    let Some(mut z) = crate::eliminate::map_multipliers(compiled, &kept, &raw.z) else {
+    let Some(mut z) = crate::multipliers::map_multipliers(compiled, &kept, &raw.z) else {
         return certify(problem, compiled, raw);
     };
-    crate::eliminate::equality_multipliers(&kept, elim, None, &mut z);
+    crate::multipliers::equality_multipliers(&kept, elim, None, &mut z);
     Some(certify_primal(problem, &kept, &z))
 }
 
@@ -724,38 +724,6 @@ fn pivots(mut h: Vec<f64>, n: usize, m: usize) -> Vec<(usize, usize)> {
     out
 }
 
-/// Solves the dense `n x n` system `a x = b` by Gaussian elimination with partial
-/// pivoting; `None` when singular.
-pub(crate) fn solve_f64(mut a: Vec<f64>, mut b: Vec<f64>, n: usize) -> Option<Vec<f64>> {
-    for k in 0..n {
-        let p = (k..n).max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))?;
-        if a[p * n + k] == 0.0 {
-            return None;
-        }
-        if p != k {
-            for j in 0..n {
-                a.swap(p * n + j, k * n + j);
-            }
-            b.swap(p, k);
-        }
-        for i in k + 1..n {
-            let f = a[i * n + k] / a[k * n + k];
-            if f != 0.0 {
-                for j in k..n {
-                    a[i * n + j] -= f * a[k * n + j];
-                }
-                b[i] -= f * b[k];
-            }
-        }
-    }
-    let mut x = vec![0.0; n];
-    for i in (0..n).rev() {
-        let s: f64 = (i + 1..n).map(|j| a[i * n + j] * x[j]).sum();
-        x[i] = (b[i] - s) / a[i * n + i];
-    }
-    x.iter().all(|v| v.is_finite()).then_some(x)
-}
-
 /// The dense matrix `h[k][s] = room_s · ã_{s,k}` over the support.
 fn scaled_matrix(data: &Data, sup: &[(usize, f64)]) -> Vec<f64> {
     let (n, m) = (data.n_vars, sup.len());
@@ -791,7 +759,7 @@ fn correct(data: &Data, w: &mut [f64], sup: &[(usize, f64)]) -> bool {
         }
     }
     let rhs: Vec<f64> = vars.iter().map(|&k| -r[k]).collect();
-    let Some(t) = solve_f64(g, rhs, rho) else {
+    let Some(t) = crate::multipliers::solve_f64(g, rhs, rho) else {
         return false;
     };
     for (s, &(row, room)) in sup.iter().enumerate() {
