@@ -20,8 +20,7 @@
 //! fails differently, or gets worse than its recorded figure, so the list stays
 //! truthful. The tolerance itself is never loosened per plant.
 
-mod common;
-use common::*;
+use crate::common::*;
 
 use lmi::controller::{ControllerReport, Recovered};
 use serde_json::Value;

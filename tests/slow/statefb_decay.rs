@@ -12,14 +12,14 @@
 //! ill-conditioned face. The tolerance is 1e-5 relative, the same as issue 8's
 //! output-feedback tests; the measured errors are printed.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 
 const TOL: f64 = 1e-5;
 
 /// α = 0 cases outside [`TOL`], as measured (|rel| rounded up; `verified` of the run).
-/// The same random plants are HARD for output feedback (tests/reuse_designs.rs):
+/// The same random plants are HARD for output feedback (tests/slow/reuse_designs.rs):
 /// ill-conditioned optima (cond of the Lyapunov matrix near 1e12) where Clarabel stops
 /// short or the strict LMI ends violated by ~1e-8 relative. The test fails when an entry
 /// passes (then remove it) or gets worse.
