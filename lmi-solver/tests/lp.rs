@@ -339,19 +339,23 @@ fn degenerate_problems_do_not_fail() {
 /// 1e-6·(20 − 3.8e-4) ≈ 2e-5, a tenth of the objective: far above REMARGIN_GAIN.
 #[test]
 fn margin_from_the_design_units() {
-    let mut b = Builder::new("units.lmi");
-    let p = b.scalar("p", 1);
-    let x = b.scalar("x", 2);
-    b.constraint(
-        "strict",
-        3,
-        Relation::Psd,
-        true,
-        vec![vec![lin(0.0, &[(p, 20.0), (x, -1.0)])]],
-    );
-    b.nsd("cap", 4, vec![vec![lin(-1e-5, &[(p, 1.0)])]]);
-    b.maximize(v(x, 1.0), 5);
-    let prob = b.build();
+    // maximise x s.t. 20p − x > 0 (strict) and p ≤ cap; returns the problem and x's id.
+    let build = |cap: f64| {
+        let mut b = Builder::new("units.lmi");
+        let p = b.scalar("p", 1);
+        let x = b.scalar("x", 2);
+        b.constraint(
+            "strict",
+            3,
+            Relation::Psd,
+            true,
+            vec![vec![lin(0.0, &[(p, 20.0), (x, -1.0)])]],
+        );
+        b.nsd("cap", 4, vec![vec![lin(-cap, &[(p, 1.0)])]]);
+        b.maximize(v(x, 1.0), 5);
+        (b.build(), x)
+    };
+    let (prob, x) = build(1e-5);
     let o = solve(&prob);
     assert!(o.verified(), "{}", report_text(&prob, &o));
     let got = o.solution.as_ref().unwrap().x[x];
@@ -380,19 +384,7 @@ fn margin_from_the_design_units() {
     );
     // Without a gain there is no re-solve: with the cap at 1 the coefficient margin
     // 2e-5 is 1e-6 of the optimum 20 − 2e-5.
-    let mut b = Builder::new("units.lmi");
-    let p = b.scalar("p", 1);
-    let x = b.scalar("x", 2);
-    b.constraint(
-        "strict",
-        3,
-        Relation::Psd,
-        true,
-        vec![vec![lin(0.0, &[(p, 20.0), (x, -1.0)])]],
-    );
-    b.nsd("cap", 4, vec![vec![lin(-1.0, &[(p, 1.0)])]]);
-    b.maximize(v(x, 1.0), 5);
-    let prob = b.build();
+    let (prob, _) = build(1.0);
     let o = solve(&prob);
     assert!(
         o.verified() && o.strategy.remargin.is_none(),
