@@ -63,15 +63,9 @@ pub struct Bisection {
     pub boundary: Boundary,
 }
 
-fn probe(
-    name: &str,
-    text: &str,
-    params: &[ParamSource],
-    param: &str,
-    value: f64,
-    options: &[String],
-    boundary: Boundary,
-) -> Result<Probe, String> {
+fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
+    let (name, text, params, param, options, boundary) =
+        (r.name, r.text, r.params, r.param, r.options, r.boundary);
     let mut ps = params.to_vec();
     ps.push(ParamSource::Set {
         name: param.to_string(),
@@ -117,21 +111,28 @@ fn probe(
     }
 }
 
-/// Bisect `param` over `[lo, hi]` until the bracket is below `tol` relative (to
-/// max(1, |value|)).
-#[allow(clippy::too_many_arguments)]
-pub fn bisect(
-    name: &str,
-    text: &str,
-    params: &[ParamSource],
-    param: &str,
-    lo: f64,
-    hi: f64,
-    tol: f64,
-    options: &[String],
-    explain: bool,
-    boundary: Boundary,
-) -> Result<Bisection, String> {
+/// What to bisect: `param` of the spec `text` (file name `name`, with `params` and
+/// `options` as on the command line) over `[lo, hi]`, until the bracket is below `tol`
+/// relative to max(1, |value|); `explain` names a conflict at the infeasible end.
+#[derive(Clone, Copy, Debug)]
+pub struct BisectRequest<'a> {
+    pub name: &'a str,
+    pub text: &'a str,
+    pub params: &'a [ParamSource],
+    pub param: &'a str,
+    pub lo: f64,
+    pub hi: f64,
+    pub tol: f64,
+    pub options: &'a [String],
+    pub explain: bool,
+    pub boundary: Boundary,
+}
+
+/// Bisects as `r` says (see [`BisectRequest`]).
+pub fn bisect(r: &BisectRequest<'_>) -> Result<Bisection, String> {
+    let (name, text, params, param, lo, hi, tol, options, explain, boundary) = (
+        r.name, r.text, r.params, r.param, r.lo, r.hi, r.tol, r.options, r.explain, r.boundary,
+    );
     let mut b = Bisection {
         param: param.to_string(),
         probes: Vec::new(),
@@ -140,8 +141,8 @@ pub fn bisect(
         stopped: None,
         boundary,
     };
-    let pl = probe(name, text, params, param, lo, options, boundary)?;
-    let ph = probe(name, text, params, param, hi, options, boundary)?;
+    let pl = probe(r, lo)?;
+    let ph = probe(r, hi)?;
     b.probes.push(pl.clone());
     b.probes.push(ph.clone());
     let (Some(sl), Some(sh)) = (pl.side, ph.side) else {
@@ -171,7 +172,7 @@ pub fn bisect(
             break;
         }
         let mid = 0.5 * (feas + infeas);
-        let p = probe(name, text, params, param, mid, options, boundary)?;
+        let p = probe(r, mid)?;
         b.probes.push(p.clone());
         match p.side {
             Some(Side::Feasible) => feas = mid,

@@ -398,21 +398,21 @@ fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         );
         return ExitCode::from(1);
     }
-    match lmi::bisect::bisect(
-        &a.spec.file,
-        &text,
-        &params,
-        &a.param,
+    match lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+        name: &a.spec.file,
+        text: &text,
+        params: &params,
+        param: &a.param,
         lo,
         hi,
-        a.tol,
-        &a.options,
-        !a.no_explain,
-        match a.boundary {
+        tol: a.tol,
+        options: &a.options,
+        explain: !a.no_explain,
+        boundary: match a.boundary {
             BoundaryArg::Certified => lmi::bisect::Boundary::Certified,
             BoundaryArg::Verified => lmi::bisect::Boundary::Verified,
         },
-    ) {
+    }) {
         Ok(b) => {
             print!("{}", lmi::bisect::report_text(&b));
             if b.bracket.is_some() && b.stopped.is_none() {

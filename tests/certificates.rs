@@ -66,18 +66,18 @@ fn normalised_oscillator_gets_a_radius_not_a_proof() {
     let c = lmi::explain::conflict(run.compilation.problem.as_ref().unwrap(), &run.settings);
     assert!(!c.confirmed && c.names.is_empty(), "{c:?}");
     let text = read(&spec("oscillator_lyapunov_normalised.lmi"));
-    let b = lmi::bisect::bisect(
-        "osc.lmi",
-        &text,
-        &[],
-        "zeta",
-        1e-9,
-        0.5,
-        1e-3,
-        &[],
-        true,
-        Default::default(),
-    )
+    let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+        name: "osc.lmi",
+        text: &text,
+        params: &[],
+        param: "zeta",
+        lo: 1e-9,
+        hi: 0.5,
+        tol: 1e-3,
+        options: &[],
+        explain: true,
+        boundary: Default::default(),
+    })
     .unwrap();
     assert!(
         b.bracket.is_none() && b.conflict.is_none(),

@@ -36,18 +36,18 @@ fn bisection_finds_the_decay_rate() {
     let text = "param A = [-1, 2; 0, -3]; param alpha = 0.5; var P: sym(2); option margin = 1e-7;
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
-    let b = lmi::bisect::bisect(
-        "decay.lmi",
+    let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+        name: "decay.lmi",
         text,
-        &[],
-        "alpha",
-        0.0,
-        5.0,
-        1e-5,
-        &[],
-        true,
-        Default::default(),
-    )
+        params: &[],
+        param: "alpha",
+        lo: 0.0,
+        hi: 5.0,
+        tol: 1e-5,
+        options: &[],
+        explain: true,
+        boundary: Default::default(),
+    })
     .unwrap();
     let (feas, infeas) = b.bracket.expect("a bracket");
     // Every infeasible end is proved by an exact certificate (issue 13). Close to the
@@ -74,18 +74,18 @@ fn bisection_checks_the_ends() {
     let text = "param A = [-1, 2; 0, -3]; param alpha = 0.5; var P: sym(2); option margin = 1e-7;
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
-    let b = lmi::bisect::bisect(
-        "decay.lmi",
+    let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+        name: "decay.lmi",
         text,
-        &[],
-        "alpha",
-        0.0,
-        0.5,
-        1e-3,
-        &[],
-        false,
-        Default::default(),
-    )
+        params: &[],
+        param: "alpha",
+        lo: 0.0,
+        hi: 0.5,
+        tol: 1e-3,
+        options: &[],
+        explain: false,
+        boundary: Default::default(),
+    })
     .unwrap();
     assert!(b.bracket.is_none());
     assert!(b.stopped.unwrap().contains("both ends are feasible"));
@@ -101,18 +101,18 @@ fn bisection_checks_the_ends() {
 #[test]
 fn verified_boundary_of_the_observer_decay_rate() {
     let text = common::read("specs/gms_servo.lmi");
-    let b = lmi::bisect::bisect(
-        "specs/gms_servo.lmi",
-        &text,
-        &[],
-        "zeta_o",
-        10.0,
-        40.0,
-        1e-2,
-        &[],
-        false,
-        lmi::bisect::Boundary::Verified,
-    )
+    let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+        name: "specs/gms_servo.lmi",
+        text: &text,
+        params: &[],
+        param: "zeta_o",
+        lo: 10.0,
+        hi: 40.0,
+        tol: 1e-2,
+        options: &[],
+        explain: false,
+        boundary: lmi::bisect::Boundary::Verified,
+    })
     .unwrap();
     // No value is verified any more: the controller's SPR equality (26)-(27) cannot be
     // confirmed in original coordinates (the spec is infeasible,
