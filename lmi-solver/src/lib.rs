@@ -211,11 +211,9 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
 fn point_scaling(problem: &LmiProblem, outcome: &Outcome) -> Option<scale::Scaling> {
     let x = &outcome.solution.as_ref()?.x;
     let compiled = &outcome.compiled;
-    let cols = &compiled.elimination.columns;
-    let groups: Vec<usize> = cols.iter().map(|&v| problem.scalars[v].decl).collect();
-    let xr: Vec<f64> = cols.iter().map(|&v| x[v]).collect();
+    let xr: Vec<f64> = compiled.elimination.columns.iter().map(|&v| x[v]).collect();
     let data = scale::equilibrate(&compiled.conic, true);
-    Some(scale::from_solution(&compiled.conic, &xr, &groups, &data))
+    Some(strategy::solution_scaling(problem, compiled, &xr, &data))
 }
 
 /// At most this many scalings are tried by [`run`]'s re-solve with `D` from the point.

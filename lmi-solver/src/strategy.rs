@@ -503,6 +503,24 @@ fn stalled(s: Status) -> bool {
     )
 }
 
+/// The solution pass's scaling of `compiled` in the units of `x` (a point in the
+/// solver's columns), unknowns of one declaration sharing the floor
+/// ([`scale::from_solution`]), `data` for unknowns that are zero.
+pub fn solution_scaling(
+    problem: &LmiProblem,
+    compiled: &Compiled,
+    x: &[f64],
+    data: &Scaling,
+) -> Scaling {
+    let groups: Vec<usize> = compiled
+        .elimination
+        .columns
+        .iter()
+        .map(|&v| problem.scalars[v].decl)
+        .collect();
+    scale::from_solution(&compiled.conic, x, &groups, data)
+}
+
 /// Solves `compiled` by the strategy of the module docs.
 pub fn solve_with_strategy(
     problem: &LmiProblem,
@@ -527,13 +545,7 @@ pub fn solve_with_strategy(
             let from = (!first.attempt.accept() && first.raw.status.has_primal_point())
                 .then(|| first.raw.x.clone());
             if let Some(x) = from {
-                let groups: Vec<usize> = compiled
-                    .elimination
-                    .columns
-                    .iter()
-                    .map(|&v| problem.scalars[v].decl)
-                    .collect();
-                let sol = scale::from_solution(conic, &x, &groups, &data);
+                let sol = solution_scaling(problem, compiled, &x, &data);
                 if !sol.is_identity() && sol != data {
                     tried.push(evaluate(
                         problem,
@@ -588,14 +600,7 @@ pub fn solve_with_strategy(
             .find(|e| e.attempt.pass == Pass::Margin && e.attempt.verified)
             .map(|e| e.raw.x.clone())
     {
-        let groups: Vec<usize> = compiled
-            .elimination
-            .columns
-            .iter()
-            .map(|&v| problem.scalars[v].decl)
-            .collect();
-        let data = scale::equilibrate(conic, true);
-        let sol = scale::from_solution(conic, &x, &groups, &data);
+        let sol = solution_scaling(problem, compiled, &x, &scale::equilibrate(conic, true));
         tried.push(evaluate(
             problem,
             compiled,
