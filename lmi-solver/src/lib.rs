@@ -176,7 +176,9 @@ pub fn run(problem: &LmiProblem, settings: &SolverSettings) -> Result<Outcome, R
     // then the other scaled passes, latest first, then the units of the point that
     // set D; with `scaling = none`, the unscaled problem only.
     let chosen = best.strategy.chosen;
-    let at_point = point_scaling(problem, &best);
+    let at_point = (settings.scaling != solve::ScalingMode::None)
+        .then(|| point_scaling(problem, &best))
+        .flatten();
     let mut order: Vec<(strategy::Pass, Option<&scale::Scaling>)> = Vec::new();
     if settings.scaling == solve::ScalingMode::None {
         order.push((strategy::Pass::Unscaled, None));
