@@ -2,7 +2,8 @@
 //! of a scalar param at which the spec switches between feasible and infeasible.
 //!
 //! Monotonicity is assumed and checked at the ends (they must have different verdicts);
-//! every probe recompiles the spec with `--set NAME=value` and solves it. "Feasible"
+//! the spec is parsed once ([`lmi_dsl::Model`]) and every probe elaborates it with the
+//! value as a numeric override ([`ParamSource::Value`]) and solves it. "Feasible"
 //! means solved and verified, "infeasible" an infeasibility proved by an exactly checked
 //! certificate (`Outcome::infeasible_proved`); any other
 //! outcome at a probe stops the bisection with that outcome reported, because guessing a
@@ -17,8 +18,9 @@
 //! verification near the boundary instead of certificates. The report says which kind
 //! of boundary it found; conflicts are only named at a certified infeasible end.
 
-use lmi_dsl::ParamSource;
+use lmi_dsl::affine::Mat;
 use lmi_dsl::numfmt::fmt_value;
+use lmi_dsl::{Model, ParamSource};
 use lmi_solver::solve::StatusClass;
 
 use crate::explain::{self, Conflict};
@@ -63,15 +65,19 @@ pub struct Bisection {
     pub boundary: Boundary,
 }
 
-fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
-    let (name, text, params, param, options, boundary) =
-        (r.name, r.text, r.params, r.param, r.options, r.boundary);
-    let mut ps = params.to_vec();
-    ps.push(ParamSource::Set {
-        name: param.to_string(),
-        expr: format!("{value:e}"),
+/// The request's params with `param` set to `value` (after, so it wins).
+fn params_at(r: &BisectRequest<'_>, value: f64) -> Vec<ParamSource> {
+    let mut ps = r.params.to_vec();
+    ps.push(ParamSource::Value {
+        name: r.param.to_string(),
+        value: Mat::scalar(value),
     });
-    match pipeline::solve_text(name, text, &ps, options) {
+    ps
+}
+
+fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
+    let (param, options, boundary) = (r.param, r.options, r.boundary);
+    match pipeline::solve_model(r.model, &params_at(r, value), options) {
         Ok(run) => {
             let class = run.outcome.status().class();
             let certified_infeasible = run.outcome.infeasible_proved();
@@ -111,13 +117,12 @@ fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
     }
 }
 
-/// What to bisect: `param` of the spec `text` (file name `name`, with `params` and
-/// `options` as on the command line) over `[lo, hi]`, until the bracket is below `tol`
+/// What to bisect: `param` of the parsed spec `model` (with `params` and `options` as
+/// on the command line) over `[lo, hi]`, until the bracket is below `tol`
 /// relative to max(1, |value|); `explain` names a conflict at the infeasible end.
 #[derive(Clone, Copy, Debug)]
 pub struct BisectRequest<'a> {
-    pub name: &'a str,
-    pub text: &'a str,
+    pub model: &'a Model,
     pub params: &'a [ParamSource],
     pub param: &'a str,
     pub lo: f64,
@@ -130,9 +135,8 @@ pub struct BisectRequest<'a> {
 
 /// Bisects as `r` says (see [`BisectRequest`]).
 pub fn bisect(r: &BisectRequest<'_>) -> Result<Bisection, String> {
-    let (name, text, params, param, lo, hi, tol, options, explain, boundary) = (
-        r.name, r.text, r.params, r.param, r.lo, r.hi, r.tol, r.options, r.explain, r.boundary,
-    );
+    let (param, lo, hi, tol, explain, boundary) =
+        (r.param, r.lo, r.hi, r.tol, r.explain, r.boundary);
     let mut b = Bisection {
         param: param.to_string(),
         probes: Vec::new(),
@@ -195,12 +199,7 @@ pub fn bisect(r: &BisectRequest<'_>) -> Result<Bisection, String> {
         .find(|p| p.value == infeas)
         .is_some_and(|p| p.certified_infeasible);
     if explain && (boundary == Boundary::Certified || outside_certified) {
-        let mut ps = params.to_vec();
-        ps.push(ParamSource::Set {
-            name: param.to_string(),
-            expr: format!("{infeas:e}"),
-        });
-        if let Ok(run) = pipeline::solve_text(name, text, &ps, options) {
+        if let Ok(run) = pipeline::solve_model(r.model, &params_at(r, infeas), r.options) {
             let p = run.compilation.problem.as_ref().expect("solved");
             b.conflict = Some(explain::conflict(p, &run.settings));
         }

@@ -87,9 +87,9 @@ use std::collections::HashMap;
 use lmi_control::synthesis::{self, OutfbVariables, Plant};
 use lmi_control::systems::{self, Matrix, Region};
 use lmi_dsl::affine::Mat;
-use lmi_dsl::ir::{self, LmiProblem, Relation, SynthKind, VarKind};
+use lmi_dsl::ir::{self, Construct, LmiProblem, Relation, SynthKind, VarKind};
 use lmi_dsl::synth::Frame;
-use lmi_dsl::{ParamSource, SynthValues};
+use lmi_dsl::{Model, ParamSource, SynthValues};
 use serde_json::{Value, json};
 
 /// The largest relative tolerance a check in original coordinates may use: a check
@@ -604,8 +604,8 @@ fn construct_checks(
     let s2 = |k| scalar(&call.args, k);
     let a1 = || arg(&call.args, 1);
     let show = |v: Option<f64>| v.map_or("?".to_string(), fmt_report);
-    let check = match call.kind.as_str() {
-        "disk" => region(
+    let check = match call.kind {
+        Construct::Disk => region(
             a1(),
             s2(2).zip(s2(3)).map(|(c, r)| Region::Disk {
                 center: c,
@@ -613,24 +613,24 @@ fn construct_checks(
             }),
             format!("poles in the disk |s - {}| < {}", show(s2(2)), show(s2(3))),
         ),
-        "halfplane" => region(
+        Construct::HalfPlane => region(
             a1(),
             s2(2).map(|a| Region::HalfPlane { alpha: a }),
             format!("poles in Re(s) < -{}", show(s2(2))),
         ),
-        "sector" => region(
+        Construct::Sector => region(
             a1(),
             s2(2).map(|t| Region::Sector { theta: t }),
             format!("poles in the sector of half-angle {} rad", show(s2(2))),
         ),
-        "strip" => region(
+        Construct::Strip => region(
             a1(),
             s2(2)
                 .zip(s2(3))
                 .map(|(a, b)| Region::Strip { left: a, right: b }),
             format!("poles in {} < Re(s) < {}", show(s2(2)), show(s2(3))),
         ),
-        "hinf" | "hinf2" => {
+        Construct::Hinf | Construct::Hinf2 => {
             let what = "closed-loop H-infinity norm";
             let (Some(a), Some(b), Some(c), Some(d), Some(g)) = (
                 arg(&call.args, 0),
@@ -641,7 +641,7 @@ fn construct_checks(
             ) else {
                 return vec![Check::unchecked(name, what, NO_ARGS)];
             };
-            let bound = if call.kind == "hinf2" {
+            let bound = if call.kind == Construct::Hinf2 {
                 g.max(0.0).sqrt()
             } else {
                 g
@@ -669,7 +669,7 @@ fn construct_checks(
                 Err(e) => failed(name, what, &e.to_string()),
             }
         }
-        "h2_lyap" => {
+        Construct::H2Lyap => {
             let what = "closed-loop H2 norm";
             let (Some(a), Some(c)) = (arg(&call.args, 0), arg(&call.args, 1)) else {
                 return vec![Check::unchecked(name, what, NO_ARGS)];
@@ -720,16 +720,11 @@ fn construct_checks(
             }
         }
         // Paired with an `h2_lyap` (or reported unpaired) by the caller.
-        "h2_gram" => return vec![],
-        "kyp" => Check::unchecked(
+        Construct::H2Gram => return vec![],
+        Construct::Kyp => Check::unchecked(
             name,
             "closed-loop positive realness",
             "unchecked: no frequency-domain test of positive realness is implemented; the KYP inequality itself is checked with the recovered Lyapunov matrix",
-        ),
-        other => Check::unchecked(
-            name,
-            format!("construct `{other}`"),
-            "unchecked: no closed-loop test is implemented for this construct",
         ),
     };
     vec![check]
@@ -1213,14 +1208,13 @@ fn readings(r: lmi_dsl::Reinterpreted) -> Readings {
 /// The analysis of the recovered controller ([`Analysis`]); `None` when the spec has
 /// no reading in the analysis frame or the solver fails outright.
 fn analyse(
-    name: &str,
-    text: &str,
+    model: &Model,
     params: &[ParamSource],
     x: &[f64],
     synths: &[SynthValues],
     settings: &lmi_solver::SolverSettings,
 ) -> Option<Analysis> {
-    let (problem, missing) = lmi_dsl::analysis_problem(name, text, params, x, synths)?;
+    let (problem, missing) = model.analysis_problem(params, x, synths)?;
     if problem.constraints.is_empty() {
         return None;
     }
@@ -1263,8 +1257,7 @@ fn analyse(
 
 /// Recover every synth's controller at `x` and check everything in original coordinates.
 pub fn recover_and_check(
-    name: &str,
-    text: &str,
+    model: &Model,
     params: &[ParamSource],
     p: &LmiProblem,
     x: &[f64],
@@ -1338,17 +1331,16 @@ pub fn recover_and_check(
             })
             .collect::<Vec<_>>()
     };
-    let read =
-        |values: &[SynthValues], frame| lmi_dsl::reinterpret(name, text, params, x, values, frame);
+    let read = |values: &[SynthValues], frame| model.reinterpret(params, x, values, frame);
     let real = synth_values(&|_, _, m| m.clone(), &|_| None);
-    report.analysis = analyse(name, text, params, x, &real, settings);
+    report.analysis = analyse(model, params, x, &real, settings);
 
     // Closed-loop checks of the constructs.
     let sys = read(&real, Frame::System);
     let grams: Vec<&lmi_dsl::elaborate::ConstructCall> = sys
         .constructs
         .iter()
-        .filter(|c| c.kind == "h2_gram")
+        .filter(|c| c.kind == Construct::H2Gram)
         .collect();
     let mut paired = Vec::new();
     for call in &sys.constructs {

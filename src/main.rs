@@ -381,8 +381,9 @@ fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     };
-    // Check the spec (and that the param exists) once, with diagnostics.
-    let c = lmi_dsl::compile(&a.spec.file, &text, &params);
+    // Parse once; check the spec (and that the param exists) once, with diagnostics.
+    let model = lmi_dsl::Model::parse(&a.spec.file, &text);
+    let c = model.compile(&params);
     show_diagnostics(&c, &a.spec);
     if c.has_errors() {
         return ExitCode::from(1);
@@ -399,8 +400,7 @@ fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         return ExitCode::from(1);
     }
     match lmi::bisect::bisect(&lmi::bisect::BisectRequest {
-        name: &a.spec.file,
-        text: &text,
+        model: &model,
         params: &params,
         param: &a.param,
         lo,

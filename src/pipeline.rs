@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use lmi_dsl::diagnostics::Diagnostic;
-use lmi_dsl::{Compilation, ParamSource};
+use lmi_dsl::{Compilation, Model, ParamSource};
 use lmi_solver::{Outcome, SolverSettings};
 
 /// Seconds per stage of a [`solve_text`] run.
@@ -64,7 +64,28 @@ pub fn solve_text(
     options: &[String],
 ) -> Result<Run, RunFailure> {
     let t0 = Instant::now();
-    let compilation = lmi_dsl::compile(name, text, params);
+    let model = Model::parse(name, text);
+    solve_model_since(&model, params, options, t0)
+}
+
+/// [`solve_text`] on a spec parsed once ([`Model`]): what `lmi bisect` runs per probe.
+pub fn solve_model(
+    model: &Model,
+    params: &[ParamSource],
+    options: &[String],
+) -> Result<Run, RunFailure> {
+    solve_model_since(model, params, options, Instant::now())
+}
+
+/// [`solve_model`] with the front end's time counted from `t0` (which includes the
+/// parse in [`solve_text`]).
+fn solve_model_since(
+    model: &Model,
+    params: &[ParamSource],
+    options: &[String],
+    t0: Instant,
+) -> Result<Run, RunFailure> {
+    let compilation = model.compile(params);
     let front_s = t0.elapsed().as_secs_f64();
     let Some(problem) = compilation.problem.as_ref() else {
         return Err(RunFailure::Input(Box::new(compilation)));
@@ -88,7 +109,7 @@ pub fn solve_text(
     let t1 = Instant::now();
     let controllers = match (&outcome.solution, outcome.status().has_primal_point()) {
         (Some(sol), true) if !problem.synths.is_empty() => {
-            crate::controller::recover_and_check(name, text, params, problem, &sol.x, &settings)
+            crate::controller::recover_and_check(model, params, problem, &sol.x, &settings)
         }
         _ => crate::controller::ControllerReport::default(),
     };

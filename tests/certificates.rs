@@ -67,8 +67,7 @@ fn normalised_oscillator_gets_a_radius_not_a_proof() {
     assert!(!c.confirmed && c.names.is_empty(), "{c:?}");
     let text = read(&spec("oscillator_lyapunov_normalised.lmi"));
     let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
-        name: "osc.lmi",
-        text: &text,
+        model: &lmi_dsl::Model::parse("osc.lmi", &text),
         params: &[],
         param: "zeta",
         lo: 1e-9,

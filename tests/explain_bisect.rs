@@ -37,8 +37,7 @@ fn bisection_finds_the_decay_rate() {
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
     let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
-        name: "decay.lmi",
-        text,
+        model: &lmi_dsl::Model::parse("decay.lmi", text),
         params: &[],
         param: "alpha",
         lo: 0.0,
@@ -75,8 +74,7 @@ fn bisection_checks_the_ends() {
         lmi pos: P > eye(2);
         lmi decay: A'*P + P*A + 2*alpha*P < 0;";
     let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
-        name: "decay.lmi",
-        text,
+        model: &lmi_dsl::Model::parse("decay.lmi", text),
         params: &[],
         param: "alpha",
         lo: 0.0,
@@ -102,8 +100,7 @@ fn bisection_checks_the_ends() {
 fn verified_boundary_of_the_observer_decay_rate() {
     let text = common::read("specs/gms_servo.lmi");
     let b = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
-        name: "specs/gms_servo.lmi",
-        text: &text,
+        model: &lmi_dsl::Model::parse("specs/gms_servo.lmi", &text),
         params: &[],
         param: "zeta_o",
         lo: 10.0,

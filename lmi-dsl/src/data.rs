@@ -24,6 +24,9 @@ pub enum ParamSource {
         text: String,
         pointer: Option<String>,
     },
+    /// A numeric value given by a program (a bisection probe, a sweep point), with no
+    /// text to parse; its diagnostics point at a generated source `value of NAME`.
+    Value { name: String, value: Mat },
 }
 
 /// Split `NAME=EXPR` (the argument of `--set`).
@@ -130,6 +133,17 @@ pub fn overrides(sources: &mut SourceSet, params: &[ParamSource]) -> (Overrides,
                     Err(d) => diags.push(d),
                 }
             }
+            ParamSource::Value { name, value } => {
+                let shown = shown(value);
+                let file = sources.add(format!("value of {name}"), shown.clone());
+                out.insert(
+                    name.clone(),
+                    Override {
+                        value: OverrideValue::Matrix(value.clone()),
+                        span: Span::new(file, 0, shown.len()),
+                    },
+                );
+            }
             ParamSource::Data {
                 file,
                 text,
@@ -205,6 +219,24 @@ pub fn overrides(sources: &mut SourceSet, params: &[ParamSource]) -> (Overrides,
         }
     }
     (out, diags)
+}
+
+/// A value as spec text (`2.5`, `[1, 0; 0, 1]`), for the source a
+/// [`ParamSource::Value`]'s diagnostics point at.
+fn shown(m: &Mat) -> String {
+    use crate::numfmt::fmt_value;
+    if m.rows == 1 && m.cols == 1 {
+        return fmt_value(m.data[0]);
+    }
+    let rows: Vec<String> = (0..m.rows)
+        .map(|i| {
+            (0..m.cols)
+                .map(|j| fmt_value(m.data[i * m.cols + j]))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect();
+    format!("[{}]", rows.join("; "))
 }
 
 fn line_col_offset(text: &str, line: usize, col: usize) -> usize {

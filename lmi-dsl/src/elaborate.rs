@@ -169,7 +169,7 @@ impl Dropped {
 #[derive(Clone, Debug)]
 pub struct ConstructCall {
     pub constraint: String,
-    pub kind: String,
+    pub kind: ir::Construct,
     pub args: Vec<Option<Mat>>,
 }
 
@@ -212,14 +212,14 @@ struct Elab<'a> {
 
 const MAX_TEMPLATE_DEPTH: usize = 32;
 
-/// Elaborate a resolved spec. `constructs` lists template names whose calls are
+/// Elaborate a resolved spec. `constructs` lists the constructs whose calls are
 /// recorded as [`ir::ConstraintOrigin::Construct`] (the prelude's constructs).
 pub fn elaborate(
     spec: &Spec,
     origins: &[Origin],
     sources: &SourceSet,
     overrides: &Overrides,
-    constructs: &[&str],
+    constructs: &[ir::Construct],
 ) -> Elaborated {
     elaborate_at(spec, origins, sources, overrides, constructs, None)
 }
@@ -232,7 +232,7 @@ pub fn elaborate_at<'a>(
     origins: &[Origin],
     sources: &'a SourceSet,
     overrides: &'a Overrides,
-    constructs: &[&str],
+    constructs: &[ir::Construct],
     point: Option<&'a [f64]>,
 ) -> Elaborated {
     elaborate_full(spec, origins, sources, overrides, constructs, point, None)
@@ -247,7 +247,7 @@ pub fn elaborate_full<'a>(
     origins: &[Origin],
     sources: &'a SourceSet,
     overrides: &'a Overrides,
-    constructs: &[&str],
+    constructs: &[ir::Construct],
     point: Option<&'a [f64]>,
     reinterp: Option<&Reinterp>,
 ) -> Elaborated {
@@ -429,7 +429,7 @@ impl<'a> Elab<'a> {
 
     // ---- statements --------------------------------------------------------------
 
-    fn stmt(&mut self, idx: usize, s: &'a Stmt, constructs: &[&str]) {
+    fn stmt(&mut self, idx: usize, s: &'a Stmt, constructs: &[ir::Construct]) {
         match &s.kind {
             StmtKind::Param { name, ty, value } => self.param(name, ty.as_ref(), value.as_ref()),
             StmtKind::Var { names, ty } => {
@@ -748,7 +748,7 @@ impl<'a> Elab<'a> {
         rel: Rel,
         rel_span: Span,
         rhs: &Expr,
-        constructs: &[&str],
+        constructs: &[ir::Construct],
     ) {
         let mut margin = None;
         for (on, ov) in opts {
@@ -870,9 +870,14 @@ impl<'a> Elab<'a> {
                 p.row_sizes.iter().sum::<usize>() == matrix.rows
                     && p.col_sizes.iter().sum::<usize>() == matrix.cols
             });
+        let construct = match &lhs.kind {
+            ExprKind::Call(f, _) => {
+                ir::Construct::from_name(&f.name).filter(|c| constructs.contains(c))
+            }
+            _ => None,
+        };
         if self.reinterp
-            && let ExprKind::Call(f, args) = &lhs.kind
-            && constructs.contains(&f.name.as_str())
+            && let (ExprKind::Call(_, args), Some(kind)) = (&lhs.kind, construct)
         {
             let args = args
                 .iter()
@@ -884,19 +889,11 @@ impl<'a> Elab<'a> {
                 .collect();
             self.construct_calls.push(ConstructCall {
                 constraint: name.name.clone(),
-                kind: f.name.clone(),
+                kind,
                 args,
             });
         }
-        let origin = match &lhs.kind {
-            ExprKind::Call(f, _) if constructs.contains(&f.name.as_str()) => {
-                ir::ConstraintOrigin::Construct(ir::ConstructInfo {
-                    kind: f.name.clone(),
-                    params: BTreeMap::new(),
-                })
-            }
-            _ => ir::ConstraintOrigin::User,
-        };
+        let origin = construct.map_or(ir::ConstraintOrigin::User, ir::ConstraintOrigin::Construct);
         let mut c = ir::Constraint {
             name: name.name.clone(),
             loc: self.loc(s.span),

@@ -195,17 +195,67 @@ impl BlockPartition {
 pub enum ConstraintOrigin {
     /// Written by the user as an `lmi` statement.
     User,
-    /// Expanded from a built-in construct such as `disk(...)` or `hinf(...)`.
-    Construct(ConstructInfo),
+    /// An `lmi` statement whose matrix is a call of a prelude construct, e.g.
+    /// `disk(...)` or `hinf(...)`; checked in original coordinates by `lmi-control`.
+    Construct(Construct),
 }
 
-/// A built-in construct call recorded for verification in original coordinates.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ConstructInfo {
-    /// The construct's name, e.g. `disk`, `halfplane`, `hinf`.
-    pub kind: String,
-    /// Constant parameters of the construct (radius, centre, ...), by name.
-    pub params: BTreeMap<String, f64>,
+/// The prelude's constructs whose use is recorded in the IR (one definition: the
+/// elaborator records them by this enum, the controller checks match on it
+/// exhaustively, and a test checks that the prelude defines exactly these names).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Construct {
+    /// `disk(X, PA, c, r)`: poles in the disk |s - c| < r.
+    Disk,
+    /// `halfplane(X, PA, alpha)`: poles in Re(s) < -alpha.
+    HalfPlane,
+    /// `sector(X, PA, theta)`: poles in the sector of half-angle theta.
+    Sector,
+    /// `strip(X, PA, a, b)`: poles in a < Re(s) < b.
+    Strip,
+    /// `hinf(PA, PB, C, D, g)`: bounded real lemma, ||G||∞ < g.
+    Hinf,
+    /// `hinf2(PA, PB, C, D, g2)`: bounded real lemma in g², ||G||∞ < sqrt(g2).
+    Hinf2,
+    /// `kyp(PA, PB, C, D)`: positive realness (KYP lemma).
+    Kyp,
+    /// `h2_lyap(PA, C)`: the Lyapunov half of the H2 bound.
+    H2Lyap,
+    /// `h2_gram(X, PB, Z)`: the Gramian half of the H2 bound, tr(Z) bounds ||G||₂².
+    H2Gram,
+}
+
+impl Construct {
+    pub const ALL: [Construct; 9] = [
+        Construct::Disk,
+        Construct::HalfPlane,
+        Construct::Sector,
+        Construct::Strip,
+        Construct::Hinf,
+        Construct::Hinf2,
+        Construct::Kyp,
+        Construct::H2Lyap,
+        Construct::H2Gram,
+    ];
+
+    /// The prelude template's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Construct::Disk => "disk",
+            Construct::HalfPlane => "halfplane",
+            Construct::Sector => "sector",
+            Construct::Strip => "strip",
+            Construct::Hinf => "hinf",
+            Construct::Hinf2 => "hinf2",
+            Construct::Kyp => "kyp",
+            Construct::H2Lyap => "h2_lyap",
+            Construct::H2Gram => "h2_gram",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Construct> {
+        Construct::ALL.into_iter().find(|c| c.name() == name)
+    }
 }
 
 /// One named constraint `M(x) REL 0`.

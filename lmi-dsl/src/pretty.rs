@@ -257,7 +257,7 @@ pub fn problem_to_text(p: &LmiProblem) -> String {
         };
         let origin = match &c.origin {
             ir::ConstraintOrigin::User => String::new(),
-            ir::ConstraintOrigin::Construct(ci) => format!(", from `{}`", ci.kind),
+            ir::ConstraintOrigin::Construct(c) => format!(", from `{}`", c.name()),
         };
         out.push_str(&format!(
             "{kind} {} at {}: {}x{} {rel} 0{margin}{origin}\n",

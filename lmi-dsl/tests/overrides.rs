@@ -175,3 +175,46 @@ fn a_silent_drop_is_reported_as_an_internal_error() {
         "{errs:?}"
     );
 }
+
+/// A `Model` parsed once and elaborated per value gives the problem that a fresh
+/// compile with the same value as `--set` text gives (the reference is the one-shot
+/// path, which parses everything again), and a numeric override of the wrong shape
+/// gives the errors (codes and places) that the same value as `--set` text gives.
+#[test]
+fn a_model_elaborated_many_times_agrees_with_fresh_compiles() {
+    use lmi_dsl::affine::Mat;
+    let model = lmi_dsl::Model::parse("damped_plant.lmi", DAMPED_PLANT);
+    for a in [0.5, 2.0, 3.25, 1e-3] {
+        let fresh = compile(
+            "damped_plant.lmi",
+            DAMPED_PLANT,
+            &[set("a", &format!("{a:e}"))],
+        );
+        let value = ParamSource::Value {
+            name: "a".into(),
+            value: Mat::scalar(a),
+        };
+        let reused = model.compile(&[value]);
+        assert!(errors(&fresh).is_empty() && errors(&reused).is_empty());
+        assert_eq!(reused.problem, fresh.problem, "a = {a}");
+        assert_eq!(reused.problem.as_ref().unwrap().params["a"].data, vec![a]);
+    }
+    let wrong = ParamSource::Value {
+        name: "a".into(),
+        value: Mat {
+            rows: 2,
+            cols: 1,
+            data: vec![1.0, 2.0],
+        },
+    };
+    let c = model.compile(&[wrong]);
+    let as_text = compile("damped_plant.lmi", DAMPED_PLANT, &[set("a", "[1; 2]")]);
+    assert!(c.problem.is_none() && !errors(&c).is_empty());
+    let key = |c: &lmi_dsl::Compilation| -> Vec<(String, Option<u32>)> {
+        errors(c)
+            .iter()
+            .map(|d| (d.code.to_string(), d.primary_span().map(|s| s.start)))
+            .collect()
+    };
+    assert_eq!(key(&c), key(&as_text));
+}

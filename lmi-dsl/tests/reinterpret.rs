@@ -45,7 +45,7 @@ fn state_feedback_in_original_coordinates() {
         .iter()
         .find(|c| c.constraint == "poles")
         .expect("disk call");
-    assert_eq!(disk.kind, "disk");
+    assert_eq!(disk.kind, lmi_dsl::ir::Construct::Disk);
     assert_eq!(disk.args[0].as_ref().unwrap(), &Mat::eye(2));
     assert_eq!(
         disk.args[1].as_ref().unwrap(),
