@@ -27,7 +27,18 @@ use crate::explain::{self, Conflict};
 use crate::pipeline;
 
 /// Which boundary [`bisect`] looks for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Boundary {
     /// Verified feasible against certified infeasible (the default).
     #[default]
@@ -36,17 +47,23 @@ pub enum Boundary {
     Verified,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The side of the boundary a probe fell on.
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Side {
     Feasible,
     Infeasible,
 }
 
-#[derive(Clone, Debug)]
+/// One solve of the bisection.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Probe {
     pub value: f64,
     /// `None`: neither verified feasible nor certified infeasible.
     pub side: Option<Side>,
+    /// The run's status word, or `solved but not verified`.
     pub status: String,
     /// The solver's infeasibility certificate checked out at this probe.
     pub certified_infeasible: bool,
@@ -93,7 +110,9 @@ fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
                 "solved but not verified".to_string()
             } else {
                 // "infeasible" only when proved; otherwise what the certificate shows.
-                lmi_solver::report::status_word(&run.outcome).to_string()
+                lmi_solver::report::Status::of(&run.outcome)
+                    .as_str()
+                    .to_string()
             };
             Ok(Probe {
                 value,
@@ -205,6 +224,78 @@ pub fn bisect(r: &BisectRequest<'_>) -> Result<Bisection, String> {
         }
     }
     Ok(b)
+}
+
+/// Version tag of `lmi bisect --json`; bumped whenever its schema changes.
+pub const BISECT_FORMAT: &str = "lmi-bisect/1";
+
+/// The final bracket of a bisection.
+#[derive(
+    Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+pub struct Bracket {
+    /// The value verified feasible.
+    pub feasible: f64,
+    /// The value certified infeasible (`boundary = certified`) or not verified
+    /// (`boundary = verified`).
+    pub infeasible: f64,
+}
+
+/// The report of one `lmi bisect` (`--json`), one typed value like `lmi::report::Report`;
+/// schema at `docs/schema/lmi-bisect.schema.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[schemars(title = "lmi-bisect")]
+pub struct BisectReport {
+    /// `lmi-bisect/1`.
+    pub format: String,
+    pub file: String,
+    pub param: String,
+    pub boundary: Boundary,
+    /// Every solve, in order (the two ends first).
+    pub probes: Vec<Probe>,
+    /// `null` when the bisection could not bracket the boundary.
+    pub bracket: Option<Bracket>,
+    /// The conflicting constraints at the infeasible end (certified only).
+    pub conflict: Option<Conflict>,
+    /// Why the bisection stopped early, if it did.
+    pub stopped: Option<String>,
+    /// 0 with a bracket and no early stop, else 4.
+    pub exit_code: i32,
+}
+
+impl BisectReport {
+    pub fn new(file: &str, b: &Bisection) -> BisectReport {
+        BisectReport {
+            format: BISECT_FORMAT.to_string(),
+            file: file.to_string(),
+            param: b.param.clone(),
+            boundary: b.boundary,
+            probes: b.probes.clone(),
+            bracket: b.bracket.map(|(feasible, infeasible)| Bracket {
+                feasible,
+                infeasible,
+            }),
+            conflict: b.conflict.clone(),
+            stopped: b.stopped.clone(),
+            exit_code: if b.bracket.is_some() && b.stopped.is_none() {
+                0
+            } else {
+                4
+            },
+        }
+    }
+
+    /// The JSON text, pretty-printed, with a final newline.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a report serialises");
+        s.push('\n');
+        s
+    }
+}
+
+/// The JSON Schema of [`BisectReport`] (`docs/schema/lmi-bisect.schema.json`).
+pub fn schema() -> String {
+    crate::report::schema_text(schemars::schema_for!(BisectReport), BISECT_FORMAT)
 }
 
 pub fn report_text(b: &Bisection) -> String {

@@ -90,7 +90,6 @@ use lmi_dsl::affine::Mat;
 use lmi_dsl::ir::{self, Construct, LmiProblem, Relation, SynthKind, VarKind};
 use lmi_dsl::synth::Frame;
 use lmi_dsl::{Model, ParamSource, SynthValues};
-use serde_json::{Value, json};
 
 /// The largest relative tolerance a check in original coordinates may use: a check
 /// that would need more "cannot be confirmed".
@@ -274,13 +273,13 @@ pub struct ControllerReport {
 /// every other variable fixed at their values and a fresh Lyapunov matrix per synth
 /// ([`Frame::Analysis`]), solved and verified like any spec (exact elimination of the
 /// KYP-type equalities, exact proofs of the LMIs).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct Analysis {
     /// The analysis problem's point verified: every analysed constraint holds for the
     /// recovered controller with the Lyapunov matrix found.
     pub verified: bool,
-    /// The analysis run's status word ([`lmi_solver::report::status_word`]).
-    pub status: String,
+    /// The analysis run's status.
+    pub status: lmi_solver::report::Status,
     /// The constraints in the analysis problem.
     pub constraints: Vec<String>,
     /// The constraints without a reading in the analysis frame (left out).
@@ -1236,10 +1235,7 @@ fn analyse(
         };
         attempts += outcome.strategy.attempts.len();
         let verified = outcome.verified();
-        last = Some((
-            verified,
-            lmi_solver::report::status_word(&outcome).to_string(),
-        ));
+        last = Some((verified, lmi_solver::report::Status::of(&outcome)));
         if verified || outcome.infeasible_proved() {
             break;
         }
@@ -1536,225 +1532,6 @@ fn generic_at(generic: &[Vec<(String, Mat)>], k: usize, role: &str) -> Mat {
         .unwrap_or_else(|| Mat::scalar(1.0))
 }
 
-fn mat_json(m: &Matrix) -> Value {
-    let rows: Vec<Value> = (0..m.rows)
-        .map(|i| Value::from((0..m.cols).map(|j| m.get(i, j)).collect::<Vec<f64>>()))
-        .collect();
-    Value::from(rows)
-}
-
-fn num(x: f64) -> Value {
-    if x.is_finite() { json!(x) } else { Value::Null }
-}
-
-/// The `controller` and `closed_loop` members of the JSON report.
-pub fn report_json(r: &ControllerReport) -> (Value, Value, Value) {
-    let mut controller = serde_json::Map::new();
-    let mut closed = serde_json::Map::new();
-    for s in &r.synths {
-        let eigs: Vec<Value> = s
-            .eigenvalues
-            .iter()
-            .map(|(re, im)| json!([re, im]))
-            .collect();
-        let entry = match &s.recovered {
-            Ok(Recovered::OutputFeedback {
-                controller: k,
-                p_tilde,
-                p_tilde_min_eig,
-                cond_i_minus_pq,
-                cond_m,
-                cond_n,
-                residual,
-                ..
-            }) => json!({
-                "kind": "outfb",
-                "Ac": mat_json(&k.ac), "Bc": mat_json(&k.bc), "Cc": mat_json(&k.cc), "Dc": mat_json(&k.dc),
-                "P_tilde": mat_json(p_tilde), "P_tilde_min_eig": num(*p_tilde_min_eig),
-                "cond_I_minus_PQ": num(*cond_i_minus_pq), "cond_M": num(*cond_m), "cond_N": num(*cond_n),
-                "eq37_residual": num(*residual),
-            }),
-            Ok(Recovered::StateFeedback { k, cond_y, .. }) => json!({
-                "kind": "statefb", "K": mat_json(k), "cond_Y": num(*cond_y),
-            }),
-            Ok(Recovered::ScalarGain { kappa, p, .. }) => json!({
-                "kind": "pgain", "K": mat_json(kappa), "p": num(*p),
-            }),
-            Err(e) => json!({ "error": e }),
-        };
-        let mut entry = entry;
-        if let Some(o) = entry.as_object_mut() {
-            o.insert("recovery_error".into(), num(s.recovery_error));
-        }
-        controller.insert(s.name.clone(), entry);
-        closed.insert(s.name.clone(), json!({ "eigenvalues": eigs }));
-    }
-    let checks: Vec<Value> = r
-        .checks
-        .iter()
-        .map(|c| {
-            json!({
-                "constraint": c.constraint, "what": c.what, "value": num(c.value),
-                "bound": num(c.bound), "holds": c.holds, "verdict": c.verdict.as_str(),
-                "method": c.method,
-            })
-        })
-        .collect();
-    closed.insert("checks".into(), Value::from(checks));
-    closed.insert(
-        "not_expressible".into(),
-        Value::from(r.not_expressible.clone()),
-    );
-    closed.insert(
-        "analysis".into(),
-        r.analysis.as_ref().map_or(Value::Null, |a| {
-            json!({
-                "verified": a.verified, "status": a.status, "constraints": a.constraints,
-                "missing": a.missing, "attempts": a.attempts, "margin": a.margin,
-            })
-        }),
-    );
-    (
-        Value::Object(controller),
-        Value::Object(closed),
-        json!(r.verified()),
-    )
-}
-
-fn mat_text(m: &Matrix, indent: &str) -> String {
-    let cells: Vec<Vec<String>> = (0..m.rows)
-        .map(|i| {
-            (0..m.cols)
-                .map(|j| lmi_dsl::numfmt::fmt_report(m.get(i, j)))
-                .collect()
-        })
-        .collect();
-    let w = cells.iter().flatten().map(|c| c.len()).max().unwrap_or(1);
-    let mut s = String::new();
-    for row in cells {
-        let r: Vec<String> = row.iter().map(|c| format!("{c:>w$}")).collect();
-        s.push_str(&format!("{indent}[ {} ]\n", r.join("  ")));
-    }
-    s
-}
-
-/// The readable section of the report.
-pub fn report_text(r: &ControllerReport) -> String {
-    use lmi_dsl::numfmt::fmt_report;
-    let mut s = String::new();
-    if r.synths.is_empty() {
-        return s;
-    }
-    s.push_str("\ncontrollers (recovered from the solution):\n");
-    for sy in &r.synths {
-        match &sy.recovered {
-            Ok(Recovered::OutputFeedback {
-                controller: k,
-                p_tilde_min_eig,
-                cond_i_minus_pq,
-                cond_m,
-                cond_n,
-                residual,
-                ..
-            }) => {
-                s.push_str(&format!(
-                    "  {}: full-order output feedback, Eq. (36)-(37); I - PQ = M N' by a balanced SVD\n",
-                    sy.name
-                ));
-                s.push_str(&format!(
-                    "    cond(I - PQ) = {}, cond(M) = cond(N) = {} / {}, Eq. (37) residual {}, min eig P~ = {}\n",
-                    fmt_report(*cond_i_minus_pq),
-                    fmt_report(*cond_m),
-                    fmt_report(*cond_n),
-                    fmt_report(*residual),
-                    fmt_report(*p_tilde_min_eig)
-                ));
-                for (n, m) in [("Ac", &k.ac), ("Bc", &k.bc), ("Cc", &k.cc), ("Dc", &k.dc)] {
-                    s.push_str(&format!("    {n} =\n{}", mat_text(m, "      ")));
-                }
-            }
-            Ok(Recovered::StateFeedback { k, cond_y, .. }) => {
-                s.push_str(&format!(
-                    "  {}: state feedback K = W inv(Y), cond(Y) = {}\n",
-                    sy.name,
-                    fmt_report(*cond_y)
-                ));
-                s.push_str(&format!("    K =\n{}", mat_text(k, "      ")));
-            }
-            Ok(Recovered::ScalarGain { kappa, p, .. }) => {
-                s.push_str(&format!(
-                    "  {}: scalar-Lyapunov gain K = w / p, p = {}\n",
-                    sy.name,
-                    fmt_report(*p)
-                ));
-                s.push_str(&format!("    K =\n{}", mat_text(kappa, "      ")));
-            }
-            Err(e) => s.push_str(&format!("  {}: recovery failed: {e}\n", sy.name)),
-        }
-        if !sy.eigenvalues.is_empty() {
-            let e: Vec<String> = sy
-                .eigenvalues
-                .iter()
-                .map(|(re, im)| {
-                    if *im == 0.0 {
-                        fmt_report(*re)
-                    } else {
-                        format!(
-                            "{} {} {}j",
-                            fmt_report(*re),
-                            if *im < 0.0 { "-" } else { "+" },
-                            fmt_report(im.abs())
-                        )
-                    }
-                })
-                .collect();
-            s.push_str(&format!("    closed-loop eigenvalues: {}\n", e.join(", ")));
-        }
-    }
-    s.push_str("\nchecks in original coordinates (independent of the LMIs):\n");
-    for c in &r.checks {
-        let numbers = match c.verdict {
-            Verdict::Unchecked => String::new(),
-            Verdict::LmiOnly => format!(": {}", fmt_report(c.value)),
-            _ if c.bound.is_nan() => format!(": {}", fmt_report(c.value)),
-            _ => format!(": {} (bound {})", fmt_report(c.value), fmt_report(c.bound)),
-        };
-        s.push_str(&format!(
-            "  {:<18} {:<6} {}{}\n      {}\n",
-            c.constraint,
-            c.verdict.as_str(),
-            c.what,
-            numbers,
-            c.method
-        ));
-    }
-    if let Some(a) = &r.analysis {
-        s.push_str(&format!(
-            "analysis of the recovered controller (a fresh Lyapunov matrix, the controller and the other variables fixed; solved and proved like a spec): {}, {} (margin {}, {} attempt{})\n",
-            if a.verified { "verified" } else { "NOT verified" },
-            a.status,
-            lmi_dsl::numfmt::fmt_report(a.margin),
-            a.attempts,
-            if a.attempts == 1 { "" } else { "s" }
-        ));
-        s.push_str(&format!(
-            "  constraints analysed: {}\n",
-            a.constraints.join(", ")
-        ));
-        if !a.missing.is_empty() {
-            s.push_str(&format!(
-                "  not in the analysis (no reading with the controller fixed): {}\n",
-                a.missing.join(", ")
-            ));
-        }
-    }
-    s.push_str(&format!(
-        "controller verified in original coordinates: {}\n",
-        if r.verified() { "yes" } else { "no" }
-    ));
-    s
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1856,7 +1633,7 @@ mod tests {
         // same constraint does; a failing check is never covered.
         let analysis = |names: &[&str], verified| Analysis {
             verified,
-            status: "solved".into(),
+            status: lmi_solver::report::Status::Solved,
             constraints: names.iter().map(|n| n.to_string()).collect(),
             missing: Vec::new(),
             attempts: 1,

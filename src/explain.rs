@@ -25,7 +25,10 @@ enum Verdict {
     Unknown,
 }
 
-#[derive(Clone, Debug, Default, PartialEq)]
+/// The conflict of a proved infeasibility (the report's `conflict`).
+#[derive(
+    Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct Conflict {
     /// The irreducible infeasible subset, in source order (names).
     pub names: Vec<String>,

@@ -9,6 +9,7 @@ pub mod bisect;
 pub mod controller;
 pub mod explain;
 pub mod pipeline;
+pub mod report;
 pub mod simulate;
 
 use lmi_dsl::{Compilation, ParamSource};

@@ -1,4 +1,5 @@
-//! The `lmi` command line: `check`, `compile`, `solve`, `bisect`, `simulate`, `friction`.
+//! The `lmi` command line: `check`, `compile`, `solve`, `bisect`, `simulate`, `friction`,
+//! `schema`.
 //! Exit codes: 0 success (solved and verified), 1 input errors, 2 usage errors,
 //! 3 infeasible, 4 solved but not verified or solver failure.
 
@@ -79,6 +80,10 @@ struct BisectArgs {
     /// verified against any other outcome (the boundary of what lmi can verify).
     #[arg(long, value_enum, default_value_t = BoundaryArg::Certified)]
     boundary: BoundaryArg,
+    /// Write the machine-readable report (`lmi-bisect/1`) to OUT (`-` for stdout,
+    /// the readable report then goes to stderr).
+    #[arg(long, value_name = "OUT")]
+    json: Option<String>,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
@@ -146,6 +151,18 @@ enum Cmd {
     Simulate(SimulateArgs),
     /// The GMS friction model alone: imposed motion, applied force or a stick-slip rig.
     Friction(gms_sim::cli::FrictionArgs),
+    /// Print the JSON Schema of a machine-readable output (as in `docs/schema/`).
+    Schema {
+        /// `report` (`lmi solve --json`) or `bisect` (`lmi bisect --json`).
+        #[arg(value_enum)]
+        of: SchemaOf,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SchemaOf {
+    Report,
+    Bisect,
 }
 
 fn style(c: Color) -> RenderStyle {
@@ -298,67 +315,21 @@ fn cmd_solve(a: &SolveArgs) -> ExitCode {
     // Conflicts are searched only for a proved infeasibility.
     let conflict = (run.outcome.infeasible_proved() && !a.no_explain)
         .then(|| lmi::explain::conflict(problem, &run.settings));
+    let report = lmi::report::Report::new(&run, conflict);
     // With `--json -` stdout carries the JSON alone; the readable report goes to stderr.
     let json_on_stdout = a.json.as_deref() == Some("-");
     if !a.quiet && json_on_stdout {
-        eprint!("{}", lmi_solver::report_text(problem, &run.outcome));
-        eprint!("{}", lmi::controller::report_text(&run.controllers));
-        if let Some(c) = &conflict {
-            eprint!("{}", lmi::explain::report_text(c));
-        }
+        eprint!("{}", report.render_text());
     } else if !a.quiet {
-        print!("{}", lmi_solver::report_text(problem, &run.outcome));
-        print!("{}", lmi::controller::report_text(&run.controllers));
-        if let Some(c) = &conflict {
-            print!("{}", lmi::explain::report_text(c));
-        }
+        print!("{}", report.render_text());
     }
-    if let Some(out) = &a.json {
-        let mut json = report_json(&run);
-        if let Some(c) = &conflict {
-            let mut v: serde_json::Value = serde_json::from_str(&json).expect("JSON");
-            v["conflict"] = serde_json::json!(c.names);
-            v["conflict_solves"] = serde_json::json!(c.solves);
-            json = serde_json::to_string_pretty(&v).expect("serialisable") + "\n";
-        }
-        if let Err(e) = lmi::write_atomic(out, &json) {
-            eprintln!("error: {e}");
-            return ExitCode::from(1);
-        }
+    if let Some(out) = &a.json
+        && let Err(e) = lmi::write_atomic(out, &report.to_json())
+    {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
     }
-    ExitCode::from(run.exit_code() as u8)
-}
-
-/// The solver's JSON report with the front-end's stage times added.
-fn report_json(run: &pipeline::Run) -> String {
-    let problem = run.compilation.problem.as_ref().expect("solved");
-    let text = lmi_solver::report_json(problem, &run.outcome);
-    let mut v: serde_json::Value = serde_json::from_str(&text).expect("the report is JSON");
-    let t = run.times;
-    v["timings"] = serde_json::json!({
-        "front_s": t.front_s,
-        "compile_s": t.compile_s,
-        "solve_s": t.solve_s,
-        "retrieve_s": t.retrieve_s,
-        "verify_s": t.verify_s,
-        "recover_s": t.recover_s,
-        "total_s": t.total_s,
-    });
-    if !run.controllers.synths.is_empty() {
-        let (controller, closed_loop, ok) = lmi::controller::report_json(&run.controllers);
-        v["controller"] = controller;
-        v["closed_loop"] = closed_loop;
-        v["controller_verified"] = ok.clone();
-        // A verified point whose recovered controller is not verified: not verified as a
-        // whole, and the status word says why (so "solved" never sits beside false).
-        if v["verified"] == serde_json::Value::Bool(true) && ok == serde_json::Value::Bool(false) {
-            v["verified"] = serde_json::Value::Bool(false);
-            v["status"] = serde_json::Value::from("controller_not_verified");
-        }
-    }
-    let mut s = serde_json::to_string_pretty(&v).expect("serialisable");
-    s.push('\n');
-    s
+    ExitCode::from(report.exit_code as u8)
 }
 
 fn cmd_bisect(a: &BisectArgs) -> ExitCode {
@@ -414,12 +385,19 @@ fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         },
     }) {
         Ok(b) => {
-            print!("{}", lmi::bisect::report_text(&b));
-            if b.bracket.is_some() && b.stopped.is_none() {
-                ExitCode::SUCCESS
+            let report = lmi::bisect::BisectReport::new(&a.spec.file, &b);
+            if a.json.as_deref() == Some("-") {
+                eprint!("{}", lmi::bisect::report_text(&b));
             } else {
-                ExitCode::from(4)
+                print!("{}", lmi::bisect::report_text(&b));
             }
+            if let Some(out) = &a.json
+                && let Err(e) = lmi::write_atomic(out, &report.to_json())
+            {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+            ExitCode::from(report.exit_code as u8)
         }
         Err(e) => {
             eprintln!("error: {e}");
@@ -527,6 +505,16 @@ fn main() -> ExitCode {
         Cmd::Solve(a) => cmd_solve(&a),
         Cmd::Bisect(a) => cmd_bisect(&a),
         Cmd::Simulate(a) => cmd_simulate(&a),
+        Cmd::Schema { of } => {
+            print!(
+                "{}",
+                match of {
+                    SchemaOf::Report => lmi::report::schema(),
+                    SchemaOf::Bisect => lmi::bisect::schema(),
+                }
+            );
+            ExitCode::SUCCESS
+        }
         Cmd::Friction(a) => match gms_sim::cli::run_friction(&a) {
             Ok(report) => {
                 eprintln!("{report}");

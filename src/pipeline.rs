@@ -9,10 +9,20 @@ use lmi_dsl::{Compilation, Model, ParamSource};
 use lmi_solver::{Outcome, SolverSettings};
 
 /// Seconds per stage of a [`solve_text`] run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
 pub struct StageTimes {
     /// Parse, desugar, resolve and elaborate (the language crate's `compile`).
     pub front_s: f64,
+    /// IR to conic form (summed over the solver's attempts, as are the next three).
     pub compile_s: f64,
     pub solve_s: f64,
     pub retrieve_s: f64,
@@ -34,15 +44,10 @@ pub struct Run {
 }
 
 impl Run {
-    /// The exit code: 0 only when the solution is verified and so are the recovered
-    /// controllers (see `lmi_solver::exit_code` for the others).
+    /// The exit code of the run's verdict ([`crate::report::status`]): 0 only when the
+    /// solution is verified and so are the recovered controllers.
     pub fn exit_code(&self) -> i32 {
-        let code = lmi_solver::exit_code(&self.outcome);
-        if code == 0 && !self.controllers.verified() {
-            4
-        } else {
-            code
-        }
+        crate::report::status(self).exit_code()
     }
 }
 

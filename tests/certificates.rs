@@ -20,8 +20,7 @@ fn claim(run: &lmi::pipeline::Run) -> Option<Claim> {
 }
 
 fn json(run: &lmi::pipeline::Run) -> serde_json::Value {
-    let p = run.compilation.problem.as_ref().unwrap();
-    serde_json::from_str(&lmi_solver::report_json(p, &run.outcome)).unwrap()
+    serde_json::to_value(lmi::report::Report::new(run, None)).unwrap()
 }
 
 /// The strict oscillator spec is feasible (Lyapunov): solved, or at worst not proved

@@ -65,9 +65,10 @@ fn solve_writes_the_json_report() {
     assert!(stdout.contains("verified: yes"));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert_eq!(v["format"], "lmi-report/1");
+    assert_eq!(v["format"], "lmi-report/2");
     assert_eq!(v["status"], "solved");
     assert_eq!(v["verified"], true);
+    assert_eq!(v["exit_code"], 0);
     // Hand solution of specs/lyapunov_2x2.lmi: P = diag(1/2, 1/4), tr P = 3/4.
     assert!((v["objective"].as_f64().unwrap() - 0.75).abs() < 1e-7);
     let p = &v["variables"]["P"];
@@ -129,7 +130,9 @@ fn infeasible_exits_3_and_names_the_conflict() {
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["status"], "infeasible");
-    assert_eq!(v["conflict"], serde_json::json!(["lo", "hi"]));
+    assert_eq!(v["conflict"]["names"], serde_json::json!(["lo", "hi"]));
+    assert_eq!(v["conflict"]["confirmed"], true);
+    assert_eq!(v["exit_code"], 3);
 }
 
 #[test]

@@ -137,7 +137,18 @@ impl AffineMatrix {
 }
 
 /// `M(x) ⪰ 0`, `M(x) ⪯ 0` or `M(x) = 0`, where `M = lhs − rhs` of the source.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Relation {
     /// `>=` (or `>` when strict): positive semidefinite.
     Psd,
@@ -279,7 +290,18 @@ impl Constraint {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Sense {
     Minimize,
     Maximize,

@@ -41,7 +41,7 @@ use std::time::Instant;
 use lmi_dsl::ir::LmiProblem;
 
 pub use compile::{CompileError, Compiled, compile};
-pub use report::{exit_code, report_json, report_text};
+pub use report::{SolveSection, exit_code, report_text};
 pub use retrieve::{Solution, retrieve};
 pub use solve::{RawSolution, SolveError, SolverSettings, Status, solve};
 pub use text::conic_to_text;

@@ -1,161 +1,440 @@
-//! Reports of an [`Outcome`]: readable text, versioned JSON, and the exit code.
+//! The solve section of a report, typed: built once from the original problem and an
+//! [`Outcome`] ([`SolveSection::new`]), rendered as text ([`SolveSection::render_text`])
+//! and serialised by serde, flattened into the driver's one report (`lmi::report`,
+//! schema `docs/schema/lmi-report.schema.json`, generated from these types). Also the
+//! status words ([`Status`]) and the exit code of each ([`Status::exit_code`]).
 //!
-//! Stage: original `&LmiProblem` + [`Outcome`] → [`report_text`] / [`report_json`]
-//! / [`exit_code`].
-//!
-//! JSON schema `lmi-report/1` (keys always in this order; numbers that are not
-//! finite are written as `null`):
-//! ```text
-//! {
-//!   "format": "lmi-report/1",
-//!   "file": string,
-//!   "status": "solved" | "infeasible" | "unbounded" | "failed"
-//!           | "infeasible_with_margin" | "no_point_within" | "infeasible_unproven",
-//!                                // "solved" exactly when "verified" (report::status_word);
-//!                                // "infeasible" only when an exactly checked
-//!                                // certificate proves it; the solver's other
-//!                                // "infeasible" answers say what the certificate
-//!                                // does show (see status_word, certificate::Claim)
-//!   "verified": bool,            // solved and every original constraint holds (at
-//!                                // least within tolerance) and the objective agrees
-//!   "objective": number | null,  // user sense, incl. constant; null: no objective
-//!                                // or no primal point
-//!   "optimality_gap": number | null, // relative primal-dual gap incl. the dual
-//!                                // residual, in original units (of the optimum
-//!                                // before centring); null: no objective/point
-//!   "optimal": bool | null,      // optimality_gap <= verify::OPTIMALITY_REL_TOL
-//!                                // (x strategy::RELAX_GAP for a relaxed attempt)
-//!   "likely_cause": string | null, // when a point did not verify: the violated
-//!                                // constraints and a diagnosis (margin, stalled
-//!                                // solver, scaling); see report::likely_cause
-//!   "variables": { name: number (scalar) | [[number, ...], ...] (rows) },
-//!                                // sorted by name; {} when there is no primal point
-//!   "constraints": [ {           // the ORIGINAL constraints, in source order
-//!       "name": string, "line": int, "relation": "psd" | "nsd" | "eq",
-//!       "strict": bool,
-//!       "holds": bool | null,    // null: not checked (no primal point)
-//!       "verdict": "proved" | "holds" | "holds_within_tol" | "violated" | null,
-//!                                // proved: exact/rigorous proof (see "proof");
-//!                                // holds: in f64 evaluation; holds_within_tol:
-//!                                // within "tol"; verified = none is violated
-//!       "min_eig": number,       // LMIs only: scaled, sign-adjusted min eigenvalue
-//!       "residual": number,      // equalities only: largest |entry|
-//!       "rel_residual": number,  // equalities only
-//!       "margin": number | null, // mu of strict LMIs
-//!       "tol": number | null,    // the tolerance the verdict used
-//!       "proof": string | null   // the rigorous check: method and outcome, e.g.
-//!                                // "exact proved positive definite" or
-//!                                // "float_bound inconclusive; without the margin: ..."
-//!   } ],
-//!   "solver": { "iterations": int, "solve_time_s": number, "status_raw": string,
-//!               "primal_objective": number | null, "dual_objective": number | null,
-//!                                // both in the user's sense (sign and constant applied)
-//!               "certificate": null | { "kind": "primal_infeasible" | "dual_infeasible",
-//!                                       "value": number,   // b'z resp. q'x as returned
-//!                                       "verified": bool,  // infeasibility proved exactly
-//!                                       "claim": "infeasible" | "infeasible_with_margin"
-//!                                              | "no_point_within" | "unbounded_ray"
-//!                                              | "none",   // see certificate::Claim
-//!                                       "radius": number | null, // no feasible x with
-//!                                                // |x|_inf < radius (rigorous); null
-//!                                                // for an exact certificate (infinite)
-//!                                       "needs_margin": bool,
-//!                                       "support": [string] } },
-//!                                // the constraints with a nonzero exact multiplier
-//!                                // (empty unless proved): together infeasible
-//!   "timings": { "compile_s", "solve_s", "retrieve_s", "verify_s": number },
-//!                                // summed over all solver attempts
-//!   "strategy": { "scaling": "auto" | "none",
-//!                 "attempts": [ { "pass": "data" | "solution" | "unscaled" | "margin",
-//!                                 "relaxed": bool,   // gap tolerances x100
-//!                                 "status_raw": string, "iterations": int,
-//!                                 "solve_time_s": number, "verified": bool,
-//!                                 "certificate_valid": bool | null, // the
-//!                                     // strategy's f64 screening (radius >= 1e6,
-//!                                     // ray within tolerance), not the proof
-//!                                 "optimality_gap": number | null, // see
-//!                                     // verify::check_optimality (original units)
-//!                                 "a_ratio": number } ],  // max|A|/min|A| seen
-//!                 "chosen": int,     // index of the reported attempt
-//!                 "centring": null | { "tau", "optimum", "objective",
-//!                                      "margin_gain": number | null,
-//!                                      "adopted": bool, "optimum_verified": bool,
-//!                                      "skipped": string | null } },
-//!   "notes": [string]
-//! }
-//! ```
-//! Exit codes ([`exit_code`]): `0` solved and verified; `3` infeasible, proved by an
-//! exactly checked certificate; `4` everything else: solved but not verified,
-//! unbounded, a solver failure, and an "infeasible" from the solver whose certificate
-//! only shows a bound (`no_point_within`), infeasibility with the strict margins only
-//! (`infeasible_with_margin`: the strict problem the spec states is not decided), or
-//! nothing (`1` input errors and `2` usage
-//! errors belong to the CLI).
+//! Stage: original `&LmiProblem` + [`Outcome`] → [`SolveSection`] → text / JSON.
+//! Numbers that are not finite are written as JSON `null` ([`Num`]).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use lmi_dsl::ir::{DenseMatrix, LmiProblem, Relation, Sense};
-use serde::Serialize;
+use lmi_dsl::numfmt::fmt_report;
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 use crate::Outcome;
 use crate::certificate::Claim;
-use crate::solve::{Certificate, StatusClass};
+use crate::solve::{Certificate, ScalingMode, StatusClass};
+use crate::strategy::Pass;
 use crate::verify::{ConstraintCheck, Evidence};
-use lmi_dsl::numfmt::fmt_report;
 
-/// Version tag of the JSON report.
-pub const REPORT_FORMAT: &str = "lmi-report/1";
+/// A number of a report: JSON `null` when it is not finite (JSON has no `inf`/`NaN`),
+/// read back as NaN.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
 
-/// The process exit code for an outcome (see the module docs): `3` only for an
-/// infeasibility proved by an exactly checked certificate ([`Outcome::infeasible_proved`]).
+impl Serialize for Num {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        if self.0.is_finite() {
+            s.serialize_f64(self.0)
+        } else {
+            s.serialize_none()
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Ok(Num(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN)))
+    }
+}
+
+impl JsonSchema for Num {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Num".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "A number; null when it is not finite (inf, NaN).",
+            "type": ["number", "null"]
+        })
+    }
+}
+
+/// A matrix of a report: a number for 1x1, else its rows.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum MatrixValue {
+    Scalar(Num),
+    Rows(Vec<Vec<Num>>),
+}
+
+impl MatrixValue {
+    pub fn from_dense(m: &DenseMatrix) -> MatrixValue {
+        MatrixValue::from_row_major(m.rows, m.cols, &m.data)
+    }
+
+    pub fn from_row_major(rows: usize, cols: usize, data: &[f64]) -> MatrixValue {
+        if rows == 1 && cols == 1 {
+            return MatrixValue::Scalar(Num(data[0]));
+        }
+        MatrixValue::Rows(
+            (0..rows)
+                .map(|i| (0..cols).map(|j| Num(data[i * cols + j])).collect())
+                .collect(),
+        )
+    }
+
+    /// `(rows, cols)`.
+    pub fn shape(&self) -> (usize, usize) {
+        match self {
+            MatrixValue::Scalar(_) => (1, 1),
+            MatrixValue::Rows(r) => (r.len(), r.first().map_or(0, Vec::len)),
+        }
+    }
+
+    /// The matrix as right-aligned rows of [`fmt_report`] numbers, two spaces apart.
+    pub fn lines(&self) -> Vec<String> {
+        let rows: Vec<Vec<f64>> = match self {
+            MatrixValue::Scalar(x) => vec![vec![x.0]],
+            MatrixValue::Rows(r) => r.iter().map(|r| r.iter().map(|x| x.0).collect()).collect(),
+        };
+        let cells: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| r.iter().map(|&v| fmt_report(v)).collect())
+            .collect();
+        let width = cells.iter().flatten().map(String::len).max().unwrap_or(1);
+        cells
+            .iter()
+            .map(|r| {
+                r.iter()
+                    .map(|c| format!("{c:>width$}"))
+                    .collect::<Vec<_>>()
+                    .join("  ")
+            })
+            .collect()
+    }
+}
+
+/// The verdict of a whole run, one word each, so that it never contradicts
+/// `verified`: `solved` exactly when verified; `infeasible` only with an exactly
+/// checked certificate, otherwise what the certificate does show
+/// (`infeasible_with_margin`, `no_point_within`, `infeasible_unproven`; see
+/// [`crate::certificate::Claim`]); `failed` when the solver claims a solution that does
+/// not verify, or fails; `controller_not_verified` (set by the driver) when the point
+/// verified but a recovered controller did not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Solved,
+    Infeasible,
+    Unbounded,
+    Failed,
+    InfeasibleWithMargin,
+    NoPointWithin,
+    InfeasibleUnproven,
+    ControllerNotVerified,
+}
+
+impl Status {
+    /// The status of a solve alone ([`Status::ControllerNotVerified`] is the driver's).
+    pub fn of(outcome: &Outcome) -> Status {
+        if outcome.verified() {
+            return Status::Solved;
+        }
+        match outcome.status().class() {
+            StatusClass::Infeasible => match outcome.certificate_check.as_ref().map(|c| c.claim) {
+                Some(Claim::Infeasible) => Status::Infeasible,
+                Some(Claim::InfeasibleWithMargin) => Status::InfeasibleWithMargin,
+                Some(Claim::NoPointWithin) => Status::NoPointWithin,
+                _ => Status::InfeasibleUnproven,
+            },
+            StatusClass::Solved | StatusClass::Failed => Status::Failed,
+            StatusClass::Unbounded => Status::Unbounded,
+        }
+    }
+
+    /// The process exit code: `0` solved and verified; `3` infeasible, proved by an
+    /// exactly checked certificate; `4` everything else: not verified, unbounded, a
+    /// solver failure, an "infeasible" whose certificate only shows a bound
+    /// (`no_point_within`) or holds with the strict margins only
+    /// (`infeasible_with_margin`: the strict problem the spec states is not decided).
+    /// (`1` input errors and `2` usage errors belong to the CLI.)
+    pub fn exit_code(self) -> i32 {
+        match self {
+            Status::Solved => 0,
+            Status::Infeasible => 3,
+            _ => 4,
+        }
+    }
+
+    /// The word of the reports (`status` in JSON, `status:` in text).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Solved => "solved",
+            Status::Infeasible => "infeasible",
+            Status::Unbounded => "unbounded",
+            Status::Failed => "failed",
+            Status::InfeasibleWithMargin => "infeasible_with_margin",
+            Status::NoPointWithin => "no_point_within",
+            Status::InfeasibleUnproven => "infeasible_unproven",
+            Status::ControllerNotVerified => "controller_not_verified",
+        }
+    }
+}
+
+/// The exit code of a solve alone ([`Status::of`], [`Status::exit_code`]).
 pub fn exit_code(outcome: &Outcome) -> i32 {
-    match outcome.status().class() {
-        _ if outcome.verified() => 0,
-        StatusClass::Infeasible if outcome.infeasible_proved() => 3,
-        _ => 4,
+    Status::of(outcome).exit_code()
+}
+
+/// The verdict word of one original constraint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum ConstraintVerdict {
+    /// An exact/rigorous proof (see `proof`).
+    Proved,
+    /// In f64 evaluation.
+    Holds,
+    /// Within `tol`.
+    HoldsWithinTol,
+    Violated,
+}
+
+impl ConstraintVerdict {
+    fn of(v: &crate::Verdict) -> ConstraintVerdict {
+        use crate::Verdict as V;
+        match v {
+            V::Proved => ConstraintVerdict::Proved,
+            V::Holds => ConstraintVerdict::Holds,
+            V::HoldsWithinTol => ConstraintVerdict::HoldsWithinTol,
+            _ => ConstraintVerdict::Violated,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ConstraintVerdict::Proved => "proved",
+            ConstraintVerdict::Holds => "holds",
+            ConstraintVerdict::HoldsWithinTol => "holds_within_tol",
+            ConstraintVerdict::Violated => "violated",
+        }
     }
 }
 
-/// The status word of the reports (`status` in JSON, `status:` in text), one per
-/// verdict, so that it never contradicts `verified`: `solved` exactly when the point
-/// verified (whatever the solver's own status: it may have stopped short of its
-/// tolerances, and the optimality evidence says whether the point is shown optimal);
-/// `failed` when the solver claims a solution that does not verify, or fails; a
-/// solver's "infeasible" is `infeasible` only with an exactly checked certificate,
-/// otherwise it says what the certificate does show (`infeasible_with_margin`,
-/// `no_point_within`, `infeasible_unproven`; see [`crate::certificate::Claim`]).
-pub fn status_word(outcome: &Outcome) -> &'static str {
-    if outcome.verified() {
-        return "solved";
-    }
-    match outcome.status().class() {
-        StatusClass::Infeasible => match outcome.certificate_check.as_ref().map(|c| c.claim) {
-            Some(Claim::Infeasible) => "infeasible",
-            Some(Claim::InfeasibleWithMargin) => "infeasible_with_margin",
-            Some(Claim::NoPointWithin) => "no_point_within",
-            _ => "infeasible_unproven",
-        },
-        StatusClass::Solved => "failed",
-        c => c.as_str(),
-    }
+/// One ORIGINAL constraint (before reduction), in source order.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConstraintReport {
+    pub name: String,
+    pub line: u32,
+    pub relation: Relation,
+    /// A strict LMI (`>`/`<`): checked with its margin.
+    pub strict: bool,
+    pub rows: usize,
+    pub cols: usize,
+    /// `null`: not checked (no primal point).
+    pub holds: Option<bool>,
+    /// `null`: not checked. Verified = none is violated.
+    pub verdict: Option<ConstraintVerdict>,
+    /// LMIs only: the scaled, sign-adjusted smallest eigenvalue.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_eig: Option<Num>,
+    /// Equalities only: the largest |entry|.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual: Option<Num>,
+    /// Equalities only: the largest entry relative to its terms.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rel_residual: Option<Num>,
+    /// μ of a strict LMI.
+    pub margin: Option<f64>,
+    /// The tolerance the verdict used.
+    pub tol: Option<f64>,
+    /// The rigorous check: method and outcome, e.g. "exact proved positive definite".
+    pub proof: Option<String>,
 }
 
-fn relation_word(r: Relation) -> &'static str {
-    match r {
-        Relation::Psd => "psd",
-        Relation::Nsd => "nsd",
-        Relation::Eq => "eq",
-    }
+/// The recomputation of the objective at the point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ObjectiveReport {
+    pub sense: Sense,
+    /// User sense, constant included.
+    pub value: Num,
+    /// Recomputed from the IR at the point (`null`: no point checked).
+    pub recomputed: Option<Num>,
+    /// The solver's, in the user's sense.
+    pub solver: Option<Num>,
+    pub consistent: Option<bool>,
 }
 
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
+/// The optimality evidence of the reported attempt, in original units (of the optimum
+/// before centring): primal against the projected dual point.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct OptimalityReport {
+    /// Relative primal-dual gap, the dual residual included.
+    pub rel_gap: Num,
+    /// User sense.
+    pub primal: Num,
+    /// User sense (the projected dual point).
+    pub dual: Num,
+    /// The tolerance applied (x100 for an attempt with relaxed gap tolerances).
+    pub tol: f64,
+    pub relaxed: bool,
+    pub optimal: bool,
+}
+
+/// A constraint's weight in an infeasibility certificate (largest |z| over its rows).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CertificateWeight {
+    pub constraint: String,
+    pub weight: Num,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum CertificateKind {
+    /// `z` in the dual cone with `A'z ~ 0`, `b'z < 0`.
+    PrimalInfeasible,
+    /// A ray `x` with `q'x < 0`.
+    DualInfeasible,
+}
+
+/// The solver's infeasibility or unboundedness certificate and its check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CertificateReport {
+    pub kind: CertificateKind,
+    /// `b'z` resp. `q'x` as returned.
+    pub value: Num,
+    /// Infeasibility proved exactly.
+    pub verified: bool,
+    /// What the certificate shows (`none` when not checked).
+    pub claim: Claim,
+    /// No feasible x with |x|_inf < radius (rigorous); `null` for an exact certificate.
+    pub radius: Option<Num>,
+    /// The certificate relies on the strict margins.
+    pub needs_margin: bool,
+    /// The constraints with a nonzero exact multiplier (empty unless proved):
+    /// together infeasible.
+    pub support: Vec<String>,
+    /// After projection onto the dual cone, unscaled: `b'z` (`null`: not checked).
+    pub checked_value: Option<Num>,
+    /// `|A'z|_1` after projection, or the relative cone violation of `-Ax` for a ray.
+    pub residual: Option<Num>,
+    /// The exact repair's account of itself, when it ran.
+    pub exact_note: Option<String>,
+    /// Wall-clock milliseconds of the exact repair.
+    pub exact_ms: Option<f64>,
+    /// Primal certificates: the constraints it involves, by weight.
+    pub weights: Vec<CertificateWeight>,
+}
+
+/// What the solver returned for the reported attempt.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SolverReport {
+    pub iterations: u32,
+    pub solve_time_s: f64,
+    /// Clarabel's status name of the reported attempt's solve.
+    pub status_raw: String,
+    /// The reported answer is the margin problem's (see the strategy).
+    pub on_margin_problem: bool,
+    /// User sense (sign and constant applied).
+    pub primal_objective: Num,
+    pub dual_objective: Num,
+    pub certificate: Option<CertificateReport>,
+}
+
+/// One solve of the strategy.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AttemptReport {
+    pub pass: Pass,
+    /// Gap tolerances x100.
+    pub relaxed: bool,
+    pub status_raw: String,
+    pub iterations: u32,
+    pub solve_time_s: f64,
+    pub verified: bool,
+    /// The strategy's f64 screening of a certificate (not the proof).
+    pub certificate_valid: Option<bool>,
+    /// Original units (see verify::check_optimality).
+    pub optimality_gap: Option<Num>,
+    /// max|A|/min|A| of the data the solver saw.
+    pub a_ratio: Num,
+}
+
+/// The centring re-solve (see `strategy`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CentringReport {
+    pub tau: f64,
+    pub optimum: Num,
+    pub objective: Num,
+    pub margin_gain: Num,
+    pub adopted: bool,
+    pub optimum_verified: bool,
+    pub skipped: Option<String>,
+}
+
+/// Attempts from `first_attempt` on took the margin's `D` from the entry sizes at the
+/// point of attempt `from` (both 0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct RemarginReport {
+    pub first_attempt: usize,
+    pub from: usize,
+}
+
+/// The scaling passes, fallbacks and centring that produced the answer.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StrategyReport {
+    pub scaling: ScalingMode,
+    pub attempts: Vec<AttemptReport>,
+    /// Index of the reported attempt.
+    pub chosen: usize,
+    pub centring: Option<CentringReport>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_from_point: Option<RemarginReport>,
+    /// One readable line per attempt (and for centring), as in the text report.
+    pub lines: Vec<String>,
+}
+
+/// The solve section (see the module docs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SolveSection {
+    /// User sense, constant included; `null`: no objective or no primal point.
+    pub objective: Option<Num>,
+    /// The relative primal-dual gap in original units; `null`: no objective/point.
+    pub optimality_gap: Option<Num>,
+    /// `optimality_gap` within its tolerance; `null`: no objective/point.
+    pub optimal: Option<bool>,
+    /// When a point did not verify: the violated constraints and a diagnosis.
+    pub likely_cause: Option<String>,
+    /// A primal point was checked against the original constraints.
+    pub point_checked: bool,
+    /// Every original constraint holds at the point (at least within tolerance).
+    pub constraints_hold: Option<bool>,
+    pub objective_check: Option<ObjectiveReport>,
+    pub optimality: Option<OptimalityReport>,
+    /// Every declared variable at the point, by name; `{}` without a primal point.
+    pub variables: BTreeMap<String, MatrixValue>,
+    pub constraints: Vec<ConstraintReport>,
+    pub solver: SolverReport,
+    pub strategy: StrategyReport,
+    pub notes: Vec<String>,
+}
+
+/// Seconds of the solver's stages (summed over every attempt).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveTimes {
+    pub compile_s: f64,
+    pub solve_s: f64,
+    pub retrieve_s: f64,
+    pub verify_s: f64,
+}
+
+impl From<crate::Timings> for SolveTimes {
+    fn from(t: crate::Timings) -> SolveTimes {
+        SolveTimes {
+            compile_s: t.compile_s,
+            solve_s: t.solve_s,
+            retrieve_s: t.retrieve_s,
+            verify_s: t.verify_s,
+        }
+    }
 }
 
 /// Per-cone size of the certificate `z` (largest |zᵣ| over the cone's rows), for
 /// naming the constraints an infeasibility certificate rests on.
-fn certificate_weights(outcome: &Outcome) -> Vec<(String, f64)> {
+fn certificate_weights(outcome: &Outcome) -> Vec<CertificateWeight> {
     let z = &outcome.raw.z;
     let mut by_name: BTreeMap<&str, f64> = BTreeMap::new();
     let mut order = Vec::new();
@@ -170,66 +449,13 @@ fn certificate_weights(outcome: &Outcome) -> Vec<(String, f64)> {
     let top = by_name.values().copied().fold(0.0, f64::max);
     order
         .into_iter()
-        .map(|n| (n.to_string(), by_name[n]))
+        .map(|n| (n, by_name[n]))
         .filter(|(_, w)| *w > 1e-6 * top && *w > 0.0)
-        .collect()
-}
-
-/// A dense matrix as aligned rows (each number by [`fmt_report`], right-aligned).
-fn matrix_lines(m: &DenseMatrix) -> Vec<String> {
-    let cells: Vec<String> = m.data.iter().map(|&v| fmt_report(v)).collect();
-    let width = cells.iter().map(|c| c.len()).max().unwrap_or(1);
-    (0..m.rows)
-        .map(|i| {
-            (0..m.cols)
-                .map(|j| format!("{:>width$}", cells[i * m.cols + j]))
-                .collect::<Vec<_>>()
-                .join("  ")
+        .map(|(n, w)| CertificateWeight {
+            constraint: n.to_string(),
+            weight: Num(w),
         })
         .collect()
-}
-
-fn evidence_text(c: &ConstraintCheck) -> String {
-    let proof = c
-        .proof
-        .as_ref()
-        .map(|p| format!("; proof: {}", p.text()))
-        .unwrap_or_default();
-    evidence_numbers(c) + &proof
-}
-
-fn evidence_numbers(c: &ConstraintCheck) -> String {
-    match &c.evidence {
-        Evidence::Lmi {
-            min_eig,
-            margin,
-            tol,
-            ..
-        } => match margin {
-            Some(mu) => format!(
-                "min eig (scaled) {}, margin {}, tol {}",
-                fmt_report(*min_eig),
-                fmt_report(*mu),
-                fmt_report(*tol)
-            ),
-            None => format!(
-                "min eig (scaled) {}, tol {}",
-                fmt_report(*min_eig),
-                fmt_report(*tol)
-            ),
-        },
-        Evidence::Equality {
-            max_abs,
-            max_rel,
-            tol,
-            ..
-        } => format!(
-            "residual {}, relative {}, tol {}",
-            fmt_report(*max_abs),
-            fmt_report(*max_rel),
-            fmt_report(*tol)
-        ),
-    }
 }
 
 /// A plain-words diagnosis of an answer that did not verify, from the evidence: the
@@ -286,130 +512,418 @@ pub fn likely_cause(outcome: &Outcome) -> Option<String> {
     Some(format!("{} violated; {}", names.join(", "), why.join("; ")))
 }
 
-fn ms(s: f64) -> String {
-    format!("{:.3} ms", s * 1e3)
+fn constraint_report(
+    outcome: &Outcome,
+    k: usize,
+    c: &lmi_dsl::ir::Constraint,
+    chk: Option<&ConstraintCheck>,
+) -> ConstraintReport {
+    let mut r = ConstraintReport {
+        name: c.name.clone(),
+        line: c.loc.line,
+        relation: c.relation,
+        strict: c.strict && c.is_lmi(),
+        rows: c.matrix.rows,
+        cols: c.matrix.cols,
+        holds: chk.map(|x| x.verdict.holds()),
+        verdict: chk.map(|x| ConstraintVerdict::of(&x.verdict)),
+        min_eig: None,
+        residual: None,
+        rel_residual: None,
+        margin: None,
+        tol: None,
+        proof: chk.and_then(|x| x.proof.as_ref()).map(|p| p.text()),
+    };
+    match chk.map(|x| &x.evidence) {
+        Some(Evidence::Lmi {
+            min_eig,
+            margin,
+            tol,
+            ..
+        }) => {
+            r.min_eig = Some(Num(*min_eig));
+            r.margin = *margin;
+            r.tol = Some(*tol);
+        }
+        Some(Evidence::Equality {
+            max_abs,
+            max_rel,
+            tol,
+            ..
+        }) => {
+            r.residual = Some(Num(*max_abs));
+            r.rel_residual = Some(Num(*max_rel));
+            r.tol = Some(*tol);
+        }
+        None if c.is_lmi() && c.strict => {
+            r.margin = outcome
+                .compiled
+                .provenance
+                .cones
+                .iter()
+                .find(|o| o.original == k)
+                .and_then(|o| o.margin.as_ref().map(|m| m.mu));
+        }
+        None => {}
+    }
+    r
 }
 
-/// The readable report.
-pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
-    let mut out = String::new();
-    let raw = &outcome.raw;
-    let _ = writeln!(out, "file: {}", problem.file);
-    // The margin pass reports the status of the problem it solved (its certificate or
-    // point is the reported answer; see strategy::margin_problem).
-    let chosen = outcome.strategy.attempts.get(outcome.strategy.chosen);
-    let on_margin = chosen.is_some_and(|a| a.pass == crate::strategy::Pass::Margin);
-    let _ = writeln!(
-        out,
-        "status: {} (solver status {}{}, {} iterations, {})",
-        status_word(outcome),
-        chosen
-            .filter(|_| on_margin)
-            .map_or(raw.status, |a| a.status)
-            .raw_name(),
-        if on_margin {
-            " on the margin problem"
-        } else {
-            ""
-        },
-        raw.iterations,
-        ms(raw.solve_time_s)
-    );
-    let verified = match &outcome.verification {
-        Some(v) if v.verified => "yes".to_string(),
-        Some(v) => format!(
-            "no ({})",
-            if v.verdict.holds() {
-                "objective inconsistent with the solver's"
-            } else {
-                "a constraint is violated"
-            }
-        ),
-        None => "no (no primal point to check)".to_string(),
+fn certificate_report(outcome: &Outcome, c: Certificate) -> CertificateReport {
+    let chk = outcome.certificate_check.as_ref();
+    let (kind, value) = match c {
+        Certificate::PrimalInfeasible { b_dot_z } => (CertificateKind::PrimalInfeasible, b_dot_z),
+        Certificate::DualInfeasible { q_dot_x } => (CertificateKind::DualInfeasible, q_dot_x),
     };
-    let _ = writeln!(out, "verified: {verified}");
-    if let Some(cause) = likely_cause(outcome) {
-        let _ = writeln!(out, "likely cause: {cause}");
+    let exact = chk.and_then(|c| c.exact.as_ref());
+    CertificateReport {
+        kind,
+        value: Num(value),
+        verified: chk.is_some_and(|c| c.valid),
+        claim: chk.map_or(Claim::Nothing, |c| c.claim),
+        radius: chk.and_then(|c| c.radius.is_finite().then_some(Num(c.radius))),
+        needs_margin: chk.is_some_and(|c| c.needs_margin),
+        support: exact
+            .filter(|e| e.proved)
+            .map_or_else(Vec::new, |e| e.support.clone()),
+        checked_value: chk.map(|c| Num(c.value)),
+        residual: chk.map(|c| Num(c.residual)),
+        exact_note: exact.map(|e| e.note.clone()),
+        exact_ms: exact.map(|e| (e.seconds * 1e3 * 1e3).round() / 1e3),
+        weights: match kind {
+            CertificateKind::PrimalInfeasible => certificate_weights(outcome),
+            CertificateKind::DualInfeasible => Vec::new(),
+        },
     }
-    if let (Some(o), Some(sol)) = (&problem.objective, &outcome.solution)
-        && let Some(val) = sol.objective
-    {
-        let sense = match o.sense {
-            Sense::Minimize => "minimize",
-            Sense::Maximize => "maximize",
-        };
-        let check = outcome
-            .verification
-            .as_ref()
-            .and_then(|v| v.objective.as_ref())
-            .map(|c| {
-                format!(
-                    " (recomputed {}, solver {}{})",
-                    fmt_report(c.recomputed),
-                    fmt_report(c.reported),
-                    if c.consistent { "" } else { ", INCONSISTENT" }
-                )
+}
+
+fn strategy_report(outcome: &Outcome) -> StrategyReport {
+    let st = &outcome.strategy;
+    StrategyReport {
+        scaling: st.mode,
+        attempts: st
+            .attempts
+            .iter()
+            .map(|a| AttemptReport {
+                pass: a.pass,
+                relaxed: a.relaxed,
+                status_raw: a.status.raw_name().to_string(),
+                iterations: a.iterations,
+                solve_time_s: a.solve_time_s,
+                verified: a.verified,
+                certificate_valid: a.certificate_valid,
+                optimality_gap: a.optimality.as_ref().map(|o| Num(o.rel_gap)),
+                a_ratio: Num(a.a_ratio),
             })
-            .unwrap_or_default();
-        let _ = writeln!(out, "objective: {sense} {}{check}", fmt_report(val));
+            .collect(),
+        chosen: st.chosen,
+        centring: st.centring.as_ref().map(|c| CentringReport {
+            tau: c.tau,
+            optimum: Num(c.optimum),
+            objective: Num(c.objective),
+            margin_gain: Num(c.margin_gain),
+            adopted: c.adopted,
+            optimum_verified: c.optimum_verified,
+            skipped: c.skipped.map(str::to_string),
+        }),
+        margin_from_point: st.remargin.map(|(first_attempt, from)| RemarginReport {
+            first_attempt,
+            from,
+        }),
+        lines: st.lines(),
+    }
+}
+
+impl SolveSection {
+    /// The section of `outcome`, a run of `problem` (the ORIGINAL problem).
+    pub fn new(problem: &LmiProblem, outcome: &Outcome) -> SolveSection {
+        let raw = &outcome.raw;
+        let conic = &outcome.compiled.conic;
+        // Solver objectives are in conic sense (minimise qᵀx); report them in the user's.
+        let user = |v: f64| conic.obj_sign * v + conic.obj_const;
+        let checks = outcome.verification.as_ref().map(|v| &v.constraints);
         let chosen = outcome.strategy.chosen();
-        if let Some(o) = &chosen.optimality {
-            let conic = &outcome.compiled.conic;
+        let on_margin = chosen.pass == Pass::Margin;
+        let objective = outcome.solution.as_ref().and_then(|s| s.objective);
+        let objective_check = problem.objective.as_ref().zip(objective).map(|(o, value)| {
+            let c = outcome
+                .verification
+                .as_ref()
+                .and_then(|v| v.objective.as_ref());
+            ObjectiveReport {
+                sense: o.sense,
+                value: Num(value),
+                recomputed: c.map(|c| Num(c.recomputed)),
+                solver: c.map(|c| Num(c.reported)),
+                consistent: c.map(|c| c.consistent),
+            }
+        });
+        let optimality = objective_check
+            .as_ref()
+            .and(chosen.optimality.as_ref())
+            .map(|o| OptimalityReport {
+                rel_gap: Num(o.rel_gap),
+                primal: Num(user(o.primal)),
+                dual: Num(user(o.dual)),
+                tol: chosen.optimality_tol(),
+                relaxed: chosen.relaxed,
+                optimal: chosen.optimal(),
+            });
+        SolveSection {
+            objective: objective.map(Num),
+            optimality_gap: chosen.optimality.as_ref().map(|o| Num(o.rel_gap)),
+            optimal: chosen.optimality.as_ref().map(|_| chosen.optimal()),
+            likely_cause: likely_cause(outcome),
+            point_checked: outcome.verification.is_some(),
+            constraints_hold: outcome.verification.as_ref().map(|v| v.verdict.holds()),
+            objective_check,
+            optimality,
+            variables: outcome
+                .solution
+                .as_ref()
+                .map(|s| {
+                    s.variables
+                        .iter()
+                        .map(|(n, m)| (n.clone(), MatrixValue::from_dense(m)))
+                        .collect()
+                })
+                .unwrap_or_default(),
+            constraints: problem
+                .constraints
+                .iter()
+                .enumerate()
+                .map(|(k, c)| constraint_report(outcome, k, c, checks.and_then(|v| v.get(k))))
+                .collect(),
+            solver: SolverReport {
+                iterations: raw.iterations,
+                solve_time_s: raw.solve_time_s,
+                status_raw: if on_margin { chosen.status } else { raw.status }
+                    .raw_name()
+                    .to_string(),
+                on_margin_problem: on_margin,
+                primal_objective: Num(user(raw.obj_primal)),
+                dual_objective: Num(user(raw.obj_dual)),
+                certificate: raw.certificate.map(|c| certificate_report(outcome, c)),
+            },
+            strategy: strategy_report(outcome),
+            notes: outcome.compiled.notes.clone(),
+        }
+    }
+
+    /// The `verified:` line's words for a run with this `status`.
+    fn verified_words(&self, status: Status) -> String {
+        match status {
+            Status::Solved => "yes".into(),
+            Status::ControllerNotVerified => {
+                "no (the point verified, but a recovered controller did not: see the checks in original coordinates)".into()
+            }
+            _ if !self.point_checked => "no (no primal point to check)".into(),
+            _ if self.constraints_hold == Some(false) => "no (a constraint is violated)".into(),
+            _ => "no (objective inconsistent with the solver's)".into(),
+        }
+    }
+
+    /// The readable report of the solve: `file`, the run's `status` (decided by the
+    /// caller, see [`Status`]) and the solver's stage times.
+    pub fn render_text(&self, file: &str, status: Status, t: &SolveTimes) -> String {
+        let mut out = String::new();
+        let s = &self.solver;
+        let _ = writeln!(out, "file: {file}");
+        let _ = writeln!(
+            out,
+            "status: {} (solver status {}{}, {} iterations, {})",
+            status.as_str(),
+            s.status_raw,
+            if s.on_margin_problem {
+                " on the margin problem"
+            } else {
+                ""
+            },
+            s.iterations,
+            ms(s.solve_time_s)
+        );
+        let _ = writeln!(out, "verified: {}", self.verified_words(status));
+        if let Some(cause) = &self.likely_cause {
+            let _ = writeln!(out, "likely cause: {cause}");
+        }
+        if let Some(o) = &self.objective_check {
+            let sense = match o.sense {
+                Sense::Minimize => "minimize",
+                Sense::Maximize => "maximize",
+            };
+            let check = match (o.recomputed, o.solver, o.consistent) {
+                (Some(r), Some(sv), Some(ok)) => format!(
+                    " (recomputed {}, solver {}{})",
+                    fmt_report(r.0),
+                    fmt_report(sv.0),
+                    if ok { "" } else { ", INCONSISTENT" }
+                ),
+                _ => String::new(),
+            };
+            let _ = writeln!(out, "objective: {sense} {}{check}", fmt_report(o.value.0));
+        }
+        if let Some(o) = &self.optimality {
             let _ = writeln!(
                 out,
                 "optimality: relative gap {} in original units (primal {}, projected dual {}; tolerance {}{}): {}",
-                fmt_report(o.rel_gap),
-                fmt_report(conic.obj_sign * o.primal + conic.obj_const),
-                fmt_report(conic.obj_sign * o.dual + conic.obj_const),
-                fmt_report(chosen.optimality_tol()),
-                if chosen.relaxed {
+                fmt_report(o.rel_gap.0),
+                fmt_report(o.primal.0),
+                fmt_report(o.dual.0),
+                fmt_report(o.tol),
+                if o.relaxed {
                     ", relaxed with the gap tolerances"
                 } else {
                     ""
                 },
-                if chosen.optimal() {
+                if o.optimal {
                     "optimal to tolerance"
                 } else {
                     "NOT shown optimal to tolerance"
                 }
             );
         }
+        if let Some(c) = &s.certificate {
+            certificate_text(&mut out, c, self.point_checked);
+        }
+        let _ = writeln!(out, "\nconstraints:");
+        for c in &self.constraints {
+            constraint_text(&mut out, c);
+        }
+        if !self.variables.is_empty() || self.point_checked {
+            let _ = writeln!(out, "\nvariables:");
+            for (name, m) in &self.variables {
+                let lines = m.lines();
+                let (r, c) = m.shape();
+                if (r, c) == (1, 1) {
+                    let _ = writeln!(out, "  {name} = {}", lines[0].trim());
+                } else {
+                    let _ = writeln!(out, "  {name} ({r}x{c}) =");
+                    for l in lines {
+                        let _ = writeln!(out, "    [ {l} ]");
+                    }
+                }
+            }
+        }
+        let _ = writeln!(
+            out,
+            "\ntimings: compile {}, solve {}, retrieve {}, verify {}",
+            ms(t.compile_s),
+            ms(t.solve_s),
+            ms(t.retrieve_s),
+            ms(t.verify_s)
+        );
+        let _ = writeln!(
+            out,
+            "solver strategy (scaling = {}):",
+            self.strategy.scaling.as_str()
+        );
+        for l in &self.strategy.lines {
+            let _ = writeln!(out, "  {l}");
+        }
+        if !self.notes.is_empty() {
+            let _ = writeln!(out, "notes:");
+            for n in &self.notes {
+                let _ = writeln!(out, "  {n}");
+            }
+        }
+        out
     }
-    match raw.certificate {
-        Some(Certificate::PrimalInfeasible { b_dot_z }) => {
+}
+
+fn ms(s: f64) -> String {
+    format!("{:.3} ms", s * 1e3)
+}
+
+fn relation_word(r: Relation) -> &'static str {
+    match r {
+        Relation::Psd => "psd",
+        Relation::Nsd => "nsd",
+        Relation::Eq => "eq",
+    }
+}
+
+fn constraint_text(out: &mut String, c: &ConstraintReport) {
+    let rel = format!(
+        "{}{}",
+        if c.strict { "strict " } else { "" },
+        relation_word(c.relation)
+    );
+    let size = format!("{}x{}", c.rows, c.cols);
+    let Some(verdict) = c.verdict else {
+        let _ = writeln!(
+            out,
+            "  {:<16} line {:<4} {:<10} {:<7} not checked",
+            c.name, c.line, rel, size
+        );
+        return;
+    };
+    let f = |x: Option<Num>| fmt_report(x.map_or(f64::NAN, |n| n.0));
+    let tol = fmt_report(c.tol.unwrap_or(f64::NAN));
+    let numbers = match (c.min_eig, c.margin) {
+        (Some(e), Some(mu)) => format!(
+            "min eig (scaled) {}, margin {}, tol {tol}",
+            f(Some(e)),
+            fmt_report(mu)
+        ),
+        (Some(e), None) => format!("min eig (scaled) {}, tol {tol}", f(Some(e))),
+        (None, _) => format!(
+            "residual {}, relative {}, tol {tol}",
+            f(c.residual),
+            f(c.rel_residual)
+        ),
+    };
+    let proof = c
+        .proof
+        .as_ref()
+        .map(|p| format!("; proof: {p}"))
+        .unwrap_or_default();
+    let _ = writeln!(
+        out,
+        "  {:<16} line {:<4} {:<10} {:<7} {:<16} {numbers}{proof}",
+        c.name,
+        c.line,
+        rel,
+        size,
+        verdict.as_str(),
+    );
+}
+
+fn certificate_text(out: &mut String, c: &CertificateReport, _point: bool) {
+    let f = |x: Option<Num>| fmt_report(x.map_or(f64::NAN, |n| n.0));
+    match c.kind {
+        CertificateKind::PrimalInfeasible => {
             let _ = writeln!(
                 out,
                 "certificate: primal infeasibility, b'z = {} (z in the dual cone, A'z ~ 0)",
-                fmt_report(b_dot_z)
+                fmt_report(c.value.0)
             );
-            if let Some(c) = &outcome.certificate_check {
+            if c.checked_value.is_some() {
                 let claim = match c.claim {
                     Claim::Infeasible => "valid: infeasibility proved (exact certificate)".to_string(),
                     Claim::InfeasibleWithMargin => "infeasible WITH THE MARGIN only: no point satisfies the strict LMIs with their margins (exact certificate); NOT proved infeasible".to_string(),
                     Claim::NoPointWithin => format!(
                         "NOT valid as a proof of infeasibility: no feasible point with |x|_inf < {} (rigorous bound), a feasible point may exist beyond",
-                        fmt_report(c.radius)
+                        f(c.radius)
                     ),
                     Claim::Nothing | Claim::Ray => "NOT valid: it shows nothing".to_string(),
                 };
                 let _ = writeln!(
                     out,
                     "  certificate check: {claim} (after projection onto the dual cone, unscaled: b'z = {}, |A'z|_1 = {})",
-                    fmt_report(c.value),
-                    fmt_report(c.residual),
+                    f(c.checked_value),
+                    f(c.residual),
                 );
-                if let Some(e) = &c.exact {
+                if let Some(note) = &c.exact_note {
                     let _ = writeln!(
                         out,
-                        "  exact repair: {} ({} ms)",
-                        e.note,
-                        fmt_report((e.seconds * 1e3 * 1e3).round() / 1e3)
+                        "  exact repair: {note} ({} ms)",
+                        fmt_report(c.exact_ms.unwrap_or(f64::NAN))
                     );
-                    if e.proved && !e.support.is_empty() {
+                    if !c.support.is_empty() {
                         let _ = writeln!(
                             out,
                             "  constraints with a nonzero exact multiplier (together infeasible, by the certificate): {}",
-                            e.support
+                            c.support
                                 .iter()
                                 .map(|n| format!("`{n}`"))
                                 .collect::<Vec<_>>()
@@ -424,9 +938,10 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                     );
                 }
             }
-            let names: Vec<String> = certificate_weights(outcome)
-                .into_iter()
-                .map(|(n, w)| format!("`{n}` ({})", fmt_report(w)))
+            let names: Vec<String> = c
+                .weights
+                .iter()
+                .map(|w| format!("`{}` ({})", w.constraint, fmt_report(w.weight.0)))
                 .collect();
             if !names.is_empty() {
                 let _ = writeln!(
@@ -436,13 +951,13 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                 );
             }
         }
-        Some(Certificate::DualInfeasible { q_dot_x }) => {
+        CertificateKind::DualInfeasible => {
             let _ = writeln!(
                 out,
                 "certificate: unbounded direction x with q'x = {} (objective decreases along it)",
-                fmt_report(q_dot_x)
+                fmt_report(c.value.0)
             );
-            if let Some(c) = &outcome.certificate_check {
+            if c.residual.is_some() {
                 let _ = writeln!(
                     out,
                     "  ray check: {} (relative cone violation of -Ax: {}); unboundedness is not certified without a verified feasible point",
@@ -451,378 +966,78 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
                     } else {
                         "NOT within tolerance"
                     },
-                    fmt_report(c.residual)
-                );
-            }
-        }
-        None => {}
-    }
-
-    let _ = writeln!(out, "\nconstraints:");
-    let checks = outcome.verification.as_ref().map(|v| &v.constraints);
-    for (k, c) in problem.constraints.iter().enumerate() {
-        let rel = format!(
-            "{}{}",
-            if c.strict && c.is_lmi() {
-                "strict "
-            } else {
-                ""
-            },
-            relation_word(c.relation)
-        );
-        let size = format!("{}x{}", c.matrix.rows, c.matrix.cols);
-        match checks.and_then(|v| v.get(k)) {
-            Some(chk) => {
-                let _ = writeln!(
-                    out,
-                    "  {:<16} line {:<4} {:<10} {:<7} {:<16} {}",
-                    c.name,
-                    c.loc.line,
-                    rel,
-                    size,
-                    chk.verdict.as_str(),
-                    evidence_text(chk)
-                );
-            }
-            None => {
-                let _ = writeln!(
-                    out,
-                    "  {:<16} line {:<4} {:<10} {:<7} not checked",
-                    c.name, c.loc.line, rel, size
+                    f(c.residual)
                 );
             }
         }
     }
-
-    if let Some(sol) = &outcome.solution {
-        let _ = writeln!(out, "\nvariables:");
-        for (name, m) in &sol.variables {
-            let lines = matrix_lines(m);
-            if m.rows == 1 && m.cols == 1 {
-                let _ = writeln!(out, "  {name} = {}", lines[0].trim());
-            } else {
-                let _ = writeln!(out, "  {name} ({}x{}) =", m.rows, m.cols);
-                for l in lines {
-                    let _ = writeln!(out, "    [ {l} ]");
-                }
-            }
-        }
-    }
-
-    let t = &outcome.timings;
-    let _ = writeln!(
-        out,
-        "\ntimings: compile {}, solve {}, retrieve {}, verify {}",
-        ms(t.compile_s),
-        ms(t.solve_s),
-        ms(t.retrieve_s),
-        ms(t.verify_s)
-    );
-    let _ = writeln!(
-        out,
-        "solver strategy (scaling = {}):",
-        outcome.strategy.mode.as_str()
-    );
-    for l in outcome.strategy.lines() {
-        let _ = writeln!(out, "  {l}");
-    }
-    if !outcome.compiled.notes.is_empty() {
-        let _ = writeln!(out, "notes:");
-        for n in &outcome.compiled.notes {
-            let _ = writeln!(out, "  {n}");
-        }
-    }
-    out
 }
 
-#[derive(Serialize)]
-struct JsonReport<'a> {
-    format: &'static str,
-    file: &'a str,
-    status: &'static str,
-    verified: bool,
-    objective: Option<f64>,
-    optimality_gap: Option<f64>,
-    optimal: Option<bool>,
-    likely_cause: Option<String>,
-    variables: BTreeMap<&'a str, serde_json::Value>,
-    constraints: Vec<JsonConstraint<'a>>,
-    solver: JsonSolver,
-    timings: JsonTimings,
-    strategy: JsonStrategy,
-    notes: &'a [String],
-}
-
-#[derive(Serialize)]
-struct JsonAttempt {
-    pass: &'static str,
-    relaxed: bool,
-    status_raw: &'static str,
-    iterations: u32,
-    solve_time_s: f64,
-    verified: bool,
-    certificate_valid: Option<bool>,
-    optimality_gap: Option<f64>,
-    a_ratio: Option<f64>,
-}
-
-#[derive(Serialize)]
-struct JsonCentring {
-    tau: f64,
-    optimum: Option<f64>,
-    objective: Option<f64>,
-    margin_gain: Option<f64>,
-    adopted: bool,
-    optimum_verified: bool,
-    skipped: Option<&'static str>,
-}
-
-#[derive(Serialize)]
-struct JsonStrategy {
-    scaling: &'static str,
-    attempts: Vec<JsonAttempt>,
-    chosen: usize,
-    centring: Option<JsonCentring>,
-    /// Attempts from this index on took the margin's `D` from the entry sizes at the
-    /// point of attempt `from` (both 0-based).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    margin_from_point: Option<JsonRemargin>,
-}
-
-#[derive(Serialize)]
-struct JsonRemargin {
-    first_attempt: usize,
-    from: usize,
-}
-
-#[derive(Serialize)]
-struct JsonConstraint<'a> {
-    name: &'a str,
-    line: u32,
-    relation: &'static str,
-    strict: bool,
-    holds: Option<bool>,
-    verdict: Option<&'static str>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    min_eig: Option<Option<f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    residual: Option<Option<f64>>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    rel_residual: Option<Option<f64>>,
-    margin: Option<f64>,
-    tol: Option<f64>,
-    proof: Option<String>,
-}
-
-#[derive(Serialize)]
-struct JsonCertificate {
-    kind: &'static str,
-    value: Option<f64>,
-    verified: bool,
-    claim: &'static str,
-    radius: Option<f64>,
-    needs_margin: bool,
-    support: Vec<String>,
-}
-
-#[derive(Serialize)]
-struct JsonSolver {
-    iterations: u32,
-    solve_time_s: f64,
-    status_raw: &'static str,
-    primal_objective: Option<f64>,
-    dual_objective: Option<f64>,
-    certificate: Option<JsonCertificate>,
-}
-
-#[derive(Serialize)]
-struct JsonTimings {
-    compile_s: f64,
-    solve_s: f64,
-    retrieve_s: f64,
-    verify_s: f64,
-}
-
-fn matrix_json(m: &DenseMatrix) -> serde_json::Value {
-    let num = |v: f64| {
-        serde_json::Number::from_f64(v)
-            .map(serde_json::Value::Number)
-            .unwrap_or(serde_json::Value::Null)
-    };
-    if m.rows == 1 && m.cols == 1 {
-        return num(m.data[0]);
-    }
-    serde_json::Value::Array(
-        (0..m.rows)
-            .map(|i| serde_json::Value::Array((0..m.cols).map(|j| num(m.get(i, j))).collect()))
-            .collect(),
+/// The readable report of a solve alone (for embedders of this crate; the `lmi`
+/// driver renders its one report, which adds controllers and conflicts).
+pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
+    SolveSection::new(problem, outcome).render_text(
+        &problem.file,
+        Status::of(outcome),
+        &outcome.timings.into(),
     )
 }
 
-/// The JSON report (schema in the module docs), pretty-printed.
-pub fn report_json(problem: &LmiProblem, outcome: &Outcome) -> String {
-    let raw = &outcome.raw;
-    let conic = &outcome.compiled.conic;
-    // Solver objectives are in conic sense (minimise qᵀx); report them in the user's.
-    let user = |v: f64| conic.obj_sign * v + conic.obj_const;
-    let checks = outcome.verification.as_ref().map(|v| &v.constraints);
-    let constraints = problem
-        .constraints
-        .iter()
-        .enumerate()
-        .map(|(k, c)| {
-            let chk = checks.and_then(|v| v.get(k));
-            let mut jc = JsonConstraint {
-                name: &c.name,
-                line: c.loc.line,
-                relation: relation_word(c.relation),
-                strict: c.strict && c.is_lmi(),
-                holds: chk.map(|x| x.verdict.holds()),
-                verdict: chk.map(|x| x.verdict.as_str()),
-                min_eig: None,
-                residual: None,
-                rel_residual: None,
-                margin: None,
-                tol: None,
-                proof: chk.and_then(|x| x.proof.as_ref()).map(|p| p.text()),
-            };
-            match chk.map(|x| &x.evidence) {
-                Some(Evidence::Lmi {
-                    min_eig,
-                    margin,
-                    tol,
-                    ..
-                }) => {
-                    jc.min_eig = Some(finite(*min_eig));
-                    jc.margin = *margin;
-                    jc.tol = Some(*tol);
-                }
-                Some(Evidence::Equality {
-                    max_abs,
-                    max_rel,
-                    tol,
-                    ..
-                }) => {
-                    jc.residual = Some(finite(*max_abs));
-                    jc.rel_residual = Some(finite(*max_rel));
-                    jc.tol = Some(*tol);
-                }
-                None => {
-                    if c.is_lmi() && c.strict {
-                        jc.margin = outcome
-                            .compiled
-                            .provenance
-                            .cones
-                            .iter()
-                            .find(|o| o.original == k)
-                            .and_then(|o| o.margin.as_ref().map(|m| m.mu));
-                    }
-                }
-            }
-            jc
-        })
-        .collect();
-    let variables = outcome
-        .solution
-        .as_ref()
-        .map(|s| {
-            s.variables
-                .iter()
-                .map(|(n, m)| (n.as_str(), matrix_json(m)))
-                .collect()
-        })
-        .unwrap_or_default();
-    let report = JsonReport {
-        format: REPORT_FORMAT,
-        file: &problem.file,
-        status: status_word(outcome),
-        verified: outcome.verified(),
-        objective: outcome
-            .solution
-            .as_ref()
-            .and_then(|s| s.objective)
-            .and_then(finite),
-        optimality_gap: outcome
-            .strategy
-            .chosen()
-            .optimality
-            .as_ref()
-            .and_then(|o| finite(o.rel_gap)),
-        optimal: {
-            let c = outcome.strategy.chosen();
-            c.optimality.as_ref().map(|_| c.optimal())
-        },
-        likely_cause: likely_cause(outcome),
-        variables,
-        constraints,
-        solver: JsonSolver {
-            iterations: raw.iterations,
-            solve_time_s: raw.solve_time_s,
-            status_raw: raw.status.raw_name(),
-            primal_objective: finite(user(raw.obj_primal)),
-            dual_objective: finite(user(raw.obj_dual)),
-            certificate: raw.certificate.map(|c| {
-                let chk = outcome.certificate_check.as_ref();
-                let (kind, value) = match c {
-                    Certificate::PrimalInfeasible { b_dot_z } => ("primal_infeasible", b_dot_z),
-                    Certificate::DualInfeasible { q_dot_x } => ("dual_infeasible", q_dot_x),
-                };
-                JsonCertificate {
-                    kind,
-                    value: finite(value),
-                    verified: chk.is_some_and(|c| c.valid),
-                    claim: chk.map_or(Claim::Nothing, |c| c.claim).as_str(),
-                    radius: chk.and_then(|c| finite(c.radius)),
-                    needs_margin: chk.is_some_and(|c| c.needs_margin),
-                    support: chk
-                        .and_then(|c| c.exact.as_ref())
-                        .filter(|e| e.proved)
-                        .map_or_else(Vec::new, |e| e.support.clone()),
-                }
-            }),
-        },
-        timings: JsonTimings {
-            compile_s: outcome.timings.compile_s,
-            solve_s: outcome.timings.solve_s,
-            retrieve_s: outcome.timings.retrieve_s,
-            verify_s: outcome.timings.verify_s,
-        },
-        strategy: {
-            let st = &outcome.strategy;
-            JsonStrategy {
-                scaling: st.mode.as_str(),
-                attempts: st
-                    .attempts
-                    .iter()
-                    .map(|a| JsonAttempt {
-                        pass: a.pass.as_str(),
-                        relaxed: a.relaxed,
-                        status_raw: a.status.raw_name(),
-                        iterations: a.iterations,
-                        solve_time_s: a.solve_time_s,
-                        verified: a.verified,
-                        certificate_valid: a.certificate_valid,
-                        optimality_gap: a.optimality.as_ref().and_then(|o| finite(o.rel_gap)),
-                        a_ratio: finite(a.a_ratio),
-                    })
-                    .collect(),
-                chosen: st.chosen,
-                centring: st.centring.as_ref().map(|c| JsonCentring {
-                    tau: c.tau,
-                    optimum: finite(c.optimum),
-                    objective: finite(c.objective),
-                    margin_gain: finite(c.margin_gain),
-                    adopted: c.adopted,
-                    optimum_verified: c.optimum_verified,
-                    skipped: c.skipped,
-                }),
-                margin_from_point: st.remargin.map(|(first_attempt, from)| JsonRemargin {
-                    first_attempt,
-                    from,
-                }),
-            }
-        },
-        notes: &outcome.compiled.notes,
-    };
-    serde_json::to_string_pretty(&report).expect("the report contains only serializable data")
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The serialised words are the `as_str` words (one vocabulary).
+    #[test]
+    fn serialised_words_are_the_report_words() {
+        let word = |v: serde_json::Value| v.as_str().unwrap().to_string();
+        for s in [
+            Status::Solved,
+            Status::Infeasible,
+            Status::Unbounded,
+            Status::Failed,
+            Status::InfeasibleWithMargin,
+            Status::NoPointWithin,
+            Status::InfeasibleUnproven,
+            Status::ControllerNotVerified,
+        ] {
+            assert_eq!(word(serde_json::to_value(s).unwrap()), s.as_str());
+        }
+        for c in [
+            Claim::Nothing,
+            Claim::Ray,
+            Claim::NoPointWithin,
+            Claim::InfeasibleWithMargin,
+            Claim::Infeasible,
+        ] {
+            assert_eq!(word(serde_json::to_value(c).unwrap()), c.as_str());
+        }
+        for p in [
+            Pass::Data,
+            Pass::Solution,
+            Pass::Unscaled,
+            Pass::Margin,
+            Pass::Bisection,
+        ] {
+            assert_eq!(word(serde_json::to_value(p).unwrap()), p.as_str());
+        }
+        for m in [ScalingMode::Auto, ScalingMode::None] {
+            assert_eq!(word(serde_json::to_value(m).unwrap()), m.as_str());
+        }
+        for r in [Relation::Psd, Relation::Nsd, Relation::Eq] {
+            assert_eq!(word(serde_json::to_value(r).unwrap()), relation_word(r));
+        }
+    }
+
+    /// Non-finite numbers are `null` and read back as NaN; finite ones round-trip.
+    #[test]
+    fn num_writes_non_finite_as_null() {
+        assert_eq!(serde_json::to_string(&Num(f64::INFINITY)).unwrap(), "null");
+        assert_eq!(serde_json::to_string(&Num(1.5)).unwrap(), "1.5");
+        let back: Num = serde_json::from_str("null").unwrap();
+        assert!(back.0.is_nan());
+        let m = MatrixValue::from_row_major(2, 2, &[1.0, f64::NAN, 3.0, 4.0]);
+        assert_eq!(serde_json::to_string(&m).unwrap(), "[[1.0,null],[3.0,4.0]]");
+        assert_eq!(m.shape(), (2, 2));
+    }
 }

@@ -47,7 +47,18 @@ impl DirectSolver {
 }
 
 /// How the problem is rescaled before the solve (see [`crate::scale`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum ScalingMode {
     /// Data equilibration, then a second pass from the first solution when the
     /// first answer does not verify.

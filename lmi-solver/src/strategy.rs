@@ -70,7 +70,18 @@ use crate::svec;
 use crate::verify::{self, CertificateCheck, OptimalityCheck, Verdict, Verification};
 
 /// Which form of the problem an attempt handed to the solver.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    Hash,
+    serde::Serialize,
+    serde::Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Pass {
     /// Scaled by the data pass.
     Data,

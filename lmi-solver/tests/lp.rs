@@ -7,9 +7,19 @@ mod builder;
 
 use builder::{Builder, k, lin, v};
 use lmi_dsl::ir::{LmiProblem, Relation};
+use lmi_solver::report::SolveSection;
 use lmi_solver::solve::{Certificate, StatusClass};
 use lmi_solver::verify::Evidence;
-use lmi_solver::{Outcome, SolverSettings, Status, exit_code, report_json, report_text, run};
+use lmi_solver::{Outcome, SolverSettings, Status, exit_code, report_text, run};
+
+/// The solve section as JSON, with the status and `verified` of the solve alone (the
+/// driver's report flattens the same section under its own verdict).
+fn report_json(p: &lmi_dsl::ir::LmiProblem, o: &Outcome) -> serde_json::Value {
+    let mut v = serde_json::to_value(SolveSection::new(p, o)).unwrap();
+    v["status"] = serde_json::to_value(lmi_solver::report::Status::of(o)).unwrap();
+    v["verified"] = o.verified().into();
+    v
+}
 
 fn solve(p: &LmiProblem) -> Outcome {
     let s = SolverSettings::from_options(&p.options).unwrap();
@@ -49,7 +59,7 @@ fn infeasible_pair_of_scalar_lmis() {
     let text = report_text(&p, &o);
     assert!(text.contains("status: infeasible"), "{text}");
     assert!(text.contains("`low`") && text.contains("`high`"), "{text}");
-    let json: serde_json::Value = serde_json::from_str(&report_json(&p, &o)).unwrap();
+    let json: serde_json::Value = report_json(&p, &o);
     assert_eq!(json["status"], "infeasible");
     assert_eq!(json["verified"], false);
     assert_eq!(json["objective"], serde_json::Value::Null);
@@ -135,8 +145,7 @@ fn equality_constrained_lp() {
     // 1 − 2z − z_y = 0; y = 2 > 0 makes z_y = 0, so z = 1/2 (and z_x = 1/2 ≥ 0).
     assert_close(sol.duals[0].matrix.data[0], 0.5, 1e-6, "dual of line");
     assert_close(sol.duals[1].matrix.data[0], 0.5, 1e-6, "dual of xpos");
-    let json: serde_json::Value = serde_json::from_str(&report_json(&p, &o)).unwrap();
-    assert_eq!(json["format"], "lmi-report/1");
+    let json: serde_json::Value = report_json(&p, &o);
     assert_eq!(json["status"], "solved");
     assert_eq!(json["verified"], true);
     assert_eq!(json["constraints"][0]["name"], "line");
@@ -170,7 +179,7 @@ fn unbounded_lp() {
     assert_eq!(chk.claim, lmi_solver::certificate::Claim::Ray, "{chk:?}");
     assert!(!chk.valid);
     assert_eq!(exit_code(&o), 4);
-    let json: serde_json::Value = serde_json::from_str(&report_json(&p, &o)).unwrap();
+    let json: serde_json::Value = report_json(&p, &o);
     assert_eq!(json["status"], "unbounded");
 }
 
@@ -377,7 +386,7 @@ fn margin_from_the_design_units() {
         text.contains("margin D from the entry sizes at solve"),
         "{text}"
     );
-    let json: serde_json::Value = serde_json::from_str(&report_json(&prob, &o)).unwrap();
+    let json: serde_json::Value = report_json(&prob, &o);
     assert_eq!(
         json["strategy"]["margin_from_point"]["first_attempt"],
         first

@@ -137,11 +137,16 @@ const ROUNDS: usize = 40;
 const U: f64 = f64::EPSILON / 2.0;
 
 /// What a certificate shows, weakest first.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Claim {
     /// Nothing (not a dual-cone element, `bᵀz ≥ 0`, or not checked).
+    #[serde(rename = "none")]
     Nothing,
     /// An unboundedness ray, checked within [`RAY_TOL`] (not a proof: no feasible point).
+    #[serde(rename = "unbounded_ray")]
     Ray,
     /// Rigorous, but not infeasibility: no feasible point with `‖x‖∞ < radius`.
     NoPointWithin,
