@@ -10,6 +10,7 @@ pub mod controller;
 pub mod explain;
 pub mod pipeline;
 pub mod report;
+#[cfg(feature = "simulate")]
 pub mod simulate;
 
 use lmi_dsl::{Compilation, ParamSource};

@@ -1,0 +1,97 @@
+//! The commands of the `lmi` binary, one module each, and what they share: reading
+//! the spec and its params, rendering diagnostics at the edge, solver settings.
+
+pub mod bisect;
+pub mod compile;
+#[cfg(feature = "simulate")]
+pub mod simulate;
+pub mod solve;
+
+use std::io::IsTerminal;
+use std::process::ExitCode;
+
+use lmi_dsl::diagnostics::{self, RenderStyle};
+
+use crate::{Color, SpecArgs};
+
+pub fn style(c: Color) -> RenderStyle {
+    match c {
+        Color::Always => RenderStyle::Color,
+        Color::Never => RenderStyle::Plain,
+        Color::Auto if std::io::stderr().is_terminal() => RenderStyle::Color,
+        Color::Auto => RenderStyle::Plain,
+    }
+}
+
+pub fn params(a: &SpecArgs) -> Result<Vec<lmi_dsl::ParamSource>, ExitCode> {
+    let mut out = Vec::new();
+    for d in &a.data {
+        out.push(lmi::data_source(d).map_err(|e| {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        })?);
+    }
+    for s in &a.sets {
+        out.push(lmi::set_source(s).map_err(|e| {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        })?);
+    }
+    Ok(out)
+}
+
+pub fn read(path: &str) -> Result<String, ExitCode> {
+    std::fs::read_to_string(path).map_err(|e| {
+        eprintln!("error: cannot read `{path}`: {e}");
+        ExitCode::from(1)
+    })
+}
+
+pub fn show_diagnostics(c: &lmi_dsl::Compilation, a: &SpecArgs) {
+    if !c.diagnostics.is_empty() {
+        eprint!(
+            "{}",
+            diagnostics::render(&c.diagnostics, &c.sources, style(a.color))
+        );
+    }
+    if c.has_errors() {
+        let n = c.diagnostics.iter().filter(|d| d.is_error()).count();
+        eprintln!(
+            "error: `{}` has {n} error{}",
+            a.file,
+            if n == 1 { "" } else { "s" }
+        );
+    }
+}
+
+/// Compile the spec and print its diagnostics; `Err` (exit 1) when there were errors.
+pub fn load(a: &SpecArgs) -> Result<lmi_dsl::Compilation, ExitCode> {
+    let params = params(a)?;
+    let text = read(&a.file)?;
+    let c = lmi_dsl::compile(&a.file, &text, &params);
+    show_diagnostics(&c, a);
+    if c.has_errors() {
+        return Err(ExitCode::from(1));
+    }
+    Ok(c)
+}
+
+pub fn settings_for(
+    p: &lmi_dsl::ir::LmiProblem,
+    options: &[String],
+) -> Result<lmi_solver::SolverSettings, ExitCode> {
+    let mut s = lmi_solver::SolverSettings::from_options(&p.options).map_err(|errs| {
+        for e in errs {
+            eprintln!("error: {e}");
+        }
+        ExitCode::from(1)
+    })?;
+    s.apply_overrides(options.iter().map(String::as_str))
+        .map_err(|errs| {
+            for e in errs {
+                eprintln!("error: {e}");
+            }
+            ExitCode::from(2)
+        })?;
+    Ok(s)
+}

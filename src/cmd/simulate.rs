@@ -1,0 +1,93 @@
+//! `lmi simulate FILE` and `lmi friction`: the GMS servo with its verified controller,
+//! and the friction model alone (feature `simulate`).
+
+use std::process::ExitCode;
+
+use lmi::pipeline::{self, RunFailure};
+
+use super::{params, read, show_diagnostics};
+use crate::SimulateCmdArgs;
+
+pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
+    let params = match params(&a.spec) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let text = match read(&a.spec.file) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let run = match pipeline::solve_text(&a.spec.file, &text, &params, &a.options) {
+        Ok(r) => r,
+        Err(RunFailure::Input(c)) | Err(RunFailure::Options(c, _)) => {
+            show_diagnostics(&c, &a.spec);
+            return ExitCode::from(1);
+        }
+        Err(RunFailure::Solver(c, m)) => {
+            show_diagnostics(&c, &a.spec);
+            eprintln!("error: {m}");
+            return ExitCode::from(4);
+        }
+    };
+    let code = run.exit_code();
+    if code != 0 && !a.unverified {
+        eprintln!(
+            "error: `{}` did not give a verified controller (exit code {code} of `lmi solve`); \
+             run `lmi solve` for the report, or pass `--unverified` to simulate anyway",
+            a.spec.file
+        );
+        return ExitCode::from(code as u8);
+    }
+    if code != 0 {
+        eprintln!("warning: simulating a controller that is NOT verified");
+    }
+    let given = match &a.sim.params {
+        Some(p) => match gms_sim::GmsParams::from_json_file(p) {
+            Ok(g) => Some(g),
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(1);
+            }
+        },
+        None => None,
+    };
+    let (design, plant) = match (
+        lmi::simulate::design(&run),
+        lmi::simulate::plant(&run, given),
+    ) {
+        (Ok(d), Ok(p)) => (d, p),
+        (Err(e), _) | (_, Err(e)) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    eprintln!(
+        "controller from `{}`: kappa = {}, Dc = {:?}",
+        a.spec.file,
+        lmi_dsl::numfmt::fmt_value(design.kappa),
+        design.dc.as_slice()
+    );
+    match gms_sim::cli::run_simulate_with(&a.sim, &design, &plant) {
+        Ok(report) => {
+            print!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+pub fn cmd_friction(a: &gms_sim::cli::FrictionArgs) -> ExitCode {
+    match gms_sim::cli::run_friction(a) {
+        Ok(report) => {
+            eprintln!("{report}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}

@@ -1,0 +1,63 @@
+//! `lmi solve FILE`: solve, verify, recover and check controllers, and report
+//! ([`lmi::report::Report`], text and `--json`).
+
+use std::process::ExitCode;
+
+use lmi::pipeline::{self, RunFailure};
+
+use super::{params, read, show_diagnostics};
+use crate::SolveArgs;
+
+pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
+    let params = match params(&a.spec) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let text = match read(&a.spec.file) {
+        Ok(t) => t,
+        Err(code) => return code,
+    };
+    let mut options = a.options.clone();
+    if a.verbose {
+        options.push("verbose=true".into());
+    }
+    let run = match pipeline::solve_text(&a.spec.file, &text, &params, &options) {
+        Ok(r) => r,
+        Err(RunFailure::Input(c)) => {
+            show_diagnostics(&c, &a.spec);
+            return ExitCode::from(1);
+        }
+        Err(RunFailure::Options(c, msgs)) => {
+            show_diagnostics(&c, &a.spec);
+            for m in msgs {
+                eprintln!("error: {m}");
+            }
+            return ExitCode::from(1);
+        }
+        Err(RunFailure::Solver(c, msg)) => {
+            show_diagnostics(&c, &a.spec);
+            eprintln!("error: {msg}");
+            return ExitCode::from(4);
+        }
+    };
+    show_diagnostics(&run.compilation, &a.spec);
+    let problem = run.compilation.problem.as_ref().expect("solved");
+    // Conflicts are searched only for a proved infeasibility.
+    let conflict = (run.outcome.infeasible_proved() && !a.no_explain)
+        .then(|| lmi::explain::conflict(problem, &run.settings));
+    let report = lmi::report::Report::new(&run, conflict);
+    // With `--json -` stdout carries the JSON alone; the readable report goes to stderr.
+    let json_on_stdout = a.json.as_deref() == Some("-");
+    if !a.quiet && json_on_stdout {
+        eprint!("{}", report.render_text());
+    } else if !a.quiet {
+        print!("{}", report.render_text());
+    }
+    if let Some(out) = &a.json
+        && let Err(e) = lmi::write_atomic(out, &report.to_json())
+    {
+        eprintln!("error: {e}");
+        return ExitCode::from(1);
+    }
+    ExitCode::from(report.exit_code as u8)
+}
