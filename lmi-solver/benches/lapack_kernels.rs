@@ -1,6 +1,6 @@
 //! Benchmark of the BLAS/LAPACK kernels Clarabel's SDP cones call, at the sizes that matter
 //! (n = 10…300), through the Fortran symbols, so that the same program measures whichever
-//! provider the build links: lmi-solver's faer-based one (default) or OpenBLAS
+//! provider the build links: lmi-lapack's faer-based one (default) or OpenBLAS
 //! (`--features openblas`). Output: one line per kernel and size with the median time per call.
 //!
 //! ```text
@@ -364,19 +364,19 @@ fn kernels(n: usize) -> Vec<Kernel> {
     out
 }
 
-#[cfg(not(feature = "openblas"))]
+#[cfg(all(feature = "pure-rust-lapack", not(feature = "openblas")))]
 const PROVIDER: &str = "lmi-solver (faer 0.21)";
 #[cfg(feature = "openblas")]
 const PROVIDER: &str = "OpenBLAS (system)";
 
 fn main() {
-    #[cfg(not(feature = "openblas"))]
+    #[cfg(all(feature = "pure-rust-lapack", not(feature = "openblas")))]
     lmi_solver::lapack::ensure_linked();
     let par = std::env::args().any(|a| a == "--par");
     println!(
         "provider: {PROVIDER}; time per call in microseconds (median and minimum of {SAMPLES})"
     );
-    #[cfg(not(feature = "openblas"))]
+    #[cfg(all(feature = "pure-rust-lapack", not(feature = "openblas")))]
     if par {
         println!(
             "extra columns: medians with Par::Seq forced | Par::rayon forced (default threshold {} flops)",
@@ -393,7 +393,7 @@ fn main() {
         for (name, mut f) in kernels(n) {
             let (med, min) = median_time(&mut f);
             print!("{name:<10} {n:>5} {:>12.2} {:>12.2}", med * 1e6, min * 1e6);
-            #[cfg(not(feature = "openblas"))]
+            #[cfg(all(feature = "pure-rust-lapack", not(feature = "openblas")))]
             if par {
                 use lmi_solver::lapack::{rayon_threshold, set_rayon_threshold};
                 let default = rayon_threshold();

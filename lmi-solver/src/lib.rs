@@ -13,8 +13,9 @@
 //! [`run`] chains them with timings per stage. See `README.md` for the module
 //! map, the conventions and the report schema.
 
-#[cfg(not(feature = "openblas"))]
-pub mod lapack;
+/// The pure-Rust BLAS/LAPACK provider (the `lmi-lapack` crate).
+#[cfg(feature = "pure-rust-lapack")]
+pub use lmi_lapack as lapack;
 
 pub mod certificate;
 pub mod compile;

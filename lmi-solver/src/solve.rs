@@ -489,7 +489,7 @@ pub fn solve(conic: &ConicProblem, settings: &SolverSettings) -> Result<RawSolut
 
     // The pure-Rust BLAS/LAPACK provider must be linked in before Clarabel's PSD
     // cone calls into it (see `lapack::ensure_linked`).
-    #[cfg(not(feature = "openblas"))]
+    #[cfg(all(feature = "pure-rust-lapack", not(feature = "openblas")))]
     crate::lapack::ensure_linked();
 
     let mut cones: Vec<SupportedConeT<f64>> = Vec::with_capacity(conic.cones.len());

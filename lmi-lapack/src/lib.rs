@@ -9,15 +9,17 @@
 //! # Why this exists
 //!
 //! The workspace enables Clarabel's `sdp` feature with `blas-src`/`lapack-src` but *no* backend,
-//! so the symbols must come from somewhere: this module defines them, and the default build
-//! therefore needs no system library. The symbols live in lmi-solver's rlib; a binary keeps them
-//! only if something references the object file that holds them, which is what
-//! [`ensure_linked`] does (the solver calls it before every Clarabel solve).
+//! so the symbols must come from somewhere: this crate defines them, and the default build
+//! therefore needs no system library. It is a crate of its own, linked only when lmi-solver's
+//! default feature `pure-rust-lapack` is on: an embedder who links another BLAS/LAPACK turns
+//! default features off and gets no clashing `dgemm_`. The symbols live in this crate's rlib;
+//! a binary keeps them only if something references the object file that holds them, which
+//! is what [`ensure_linked`] does (the solver calls it before every Clarabel solve).
 //!
 //! # Using OpenBLAS instead
 //!
-//! `cargo build -p lmi-solver --features openblas` switches Clarabel to `sdp-openblas` and removes
-//! this module (`lib.rs` declares it under `#[cfg(not(feature = "openblas"))]`). It is never the
+//! `cargo build -p lmi-solver --features openblas` switches Clarabel to `sdp-openblas`, and the
+//! solver no longer calls [`ensure_linked`], so this provider is not linked in. It is never the
 //! default, and it needs the system library: `apt-get install libopenblas-dev libgfortran-12-dev`
 //! on Debian 12. Caveat: on Linux Clarabel enables `openblas-src` with only its `static`
 //! feature, which builds OpenBLAS from a source tarball downloaded at build time; offline that

@@ -1,7 +1,7 @@
 //! `dgesv_`: A X = B, P A = L U with LAPACK's pivot convention, hand-derived pivots and
 //! singular cases, info codes.
 use super::*;
-use crate::lapack::dgesv_;
+use crate::dgesv_;
 
 fn gesv(a: &mut Padded, b: &mut Padded, ipiv: &mut [c_int]) -> c_int {
     let mut info = -77;

@@ -1,7 +1,7 @@
 //! `dgesdd_`/`dgesvd_`: U Σ Vᵀ = A, orthonormal U and V, descending σ, every job, the
 //! workspace query and the info codes.
 use super::*;
-use crate::lapack::{dgesdd_, dgesvd_};
+use crate::{dgesdd_, dgesvd_};
 
 #[derive(Clone, Copy, PartialEq, Debug)]
 enum Which {

@@ -1,7 +1,7 @@
 //! End to end: small SDPs with hand-derived optima solved by Clarabel's `DefaultSolver` with
 //! `PSDTriangleConeT`, so that Clarabel's own calls go through this provider.
 use super::householder_sym;
-use crate::lapack::{CALLS, Sym, ensure_linked};
+use crate::{CALLS, Sym, ensure_linked};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,

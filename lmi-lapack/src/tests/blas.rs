@@ -1,6 +1,6 @@
 //! BLAS symbols against naive loops written from the reference definitions.
 use super::*;
-use crate::lapack::{dgemm_, dgemv_, dsymv_, dsyr2k_, dsyrk_, take_last_blas_error};
+use crate::{dgemm_, dgemv_, dsymv_, dsyr2k_, dsyrk_, take_last_blas_error};
 
 /// `op(X)` as dense rows (built from the shape, so that a dimension of zero survives).
 fn op(x: &Padded, t: bool) -> Vec<Vec<f64>> {

@@ -1,7 +1,7 @@
 //! `dpotrf_`/`dpotrs_`: the factor reconstructs A, the other triangle is untouched, the solve
 //! satisfies A X = B, and the info codes.
 use super::*;
-use crate::lapack::{dpotrf_, dpotrs_};
+use crate::{dpotrf_, dpotrs_};
 
 fn potrf(uplo: u8, a: &mut Padded) -> c_int {
     let mut info = 0;

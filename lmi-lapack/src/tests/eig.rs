@@ -1,7 +1,7 @@
 //! `dsyevr_`: A V = V diag(w), Vᵀ V = I, ascending order, the selections, workspace queries
 //! and info codes.
 use super::*;
-use crate::lapack::dsyevr_;
+use crate::dsyevr_;
 
 struct Eig {
     info: c_int,
