@@ -9,156 +9,16 @@
 
 use crate::ir::{LinExpr, VarId};
 
-/// A dense constant matrix, row-major.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Mat {
-    pub rows: usize,
-    pub cols: usize,
-    pub data: Vec<f64>,
+/// A dense constant matrix, row-major: the toolkit's one matrix type.
+pub use lmi_ir::Matrix as Mat;
+
+/// A constant as a matrix of affine forms.
+pub trait ToAff {
+    fn to_aff(&self) -> AffMat;
 }
 
-impl Mat {
-    pub fn zeros(rows: usize, cols: usize) -> Self {
-        Mat {
-            rows,
-            cols,
-            data: vec![0.0; rows * cols],
-        }
-    }
-
-    pub fn scalar(x: f64) -> Self {
-        Mat {
-            rows: 1,
-            cols: 1,
-            data: vec![x],
-        }
-    }
-
-    pub fn eye(n: usize) -> Self {
-        let mut m = Mat::zeros(n, n);
-        for i in 0..n {
-            m.data[i * n + i] = 1.0;
-        }
-        m
-    }
-
-    pub fn from_fn(rows: usize, cols: usize, f: impl Fn(usize, usize) -> f64) -> Self {
-        let mut data = Vec::with_capacity(rows * cols);
-        for i in 0..rows {
-            for j in 0..cols {
-                data.push(f(i, j));
-            }
-        }
-        Mat { rows, cols, data }
-    }
-
-    pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.data[i * self.cols + j]
-    }
-
-    pub fn is_scalar(&self) -> bool {
-        self.rows == 1 && self.cols == 1
-    }
-
-    pub fn shape(&self) -> (usize, usize) {
-        (self.rows, self.cols)
-    }
-
-    pub fn transpose(&self) -> Mat {
-        Mat::from_fn(self.cols, self.rows, |i, j| self.get(j, i))
-    }
-
-    pub fn map(&self, f: impl Fn(f64) -> f64) -> Mat {
-        Mat {
-            rows: self.rows,
-            cols: self.cols,
-            data: self.data.iter().map(|&x| f(x)).collect(),
-        }
-    }
-
-    pub fn zip(&self, other: &Mat, f: impl Fn(f64, f64) -> f64) -> Mat {
-        Mat {
-            rows: self.rows,
-            cols: self.cols,
-            data: self
-                .data
-                .iter()
-                .zip(&other.data)
-                .map(|(&a, &b)| f(a, b))
-                .collect(),
-        }
-    }
-
-    pub fn matmul(&self, other: &Mat) -> Mat {
-        let mut out = Mat::zeros(self.rows, other.cols);
-        for i in 0..self.rows {
-            for k in 0..self.cols {
-                let a = self.get(i, k);
-                if a == 0.0 {
-                    continue;
-                }
-                for j in 0..other.cols {
-                    out.data[i * other.cols + j] += a * other.get(k, j);
-                }
-            }
-        }
-        out
-    }
-
-    pub fn kron(&self, other: &Mat) -> Mat {
-        let (r, c) = (self.rows * other.rows, self.cols * other.cols);
-        Mat::from_fn(r, c, |i, j| {
-            self.get(i / other.rows, j / other.cols) * other.get(i % other.rows, j % other.cols)
-        })
-    }
-
-    pub fn max_abs(&self) -> f64 {
-        self.data.iter().fold(0.0, |m, x| m.max(x.abs()))
-    }
-
-    /// Inverse by LU with partial pivoting; `None` when the matrix is singular to
-    /// working precision (a pivot below `n·ε·max|A|`).
-    pub fn inverse(&self) -> Option<Mat> {
-        let n = self.rows;
-        let mut a = self.clone();
-        let mut inv = Mat::eye(n);
-        let scale = self.max_abs().max(f64::MIN_POSITIVE);
-        for col in 0..n {
-            let (piv, pval) = (col..n)
-                .map(|r| (r, a.get(r, col).abs()))
-                .fold((col, -1.0), |b, x| if x.1 > b.1 { x } else { b });
-            if pval <= (n as f64) * f64::EPSILON * scale {
-                return None;
-            }
-            if piv != col {
-                for j in 0..n {
-                    a.data.swap(piv * n + j, col * n + j);
-                    inv.data.swap(piv * n + j, col * n + j);
-                }
-            }
-            let d = a.get(col, col);
-            for j in 0..n {
-                a.data[col * n + j] /= d;
-                inv.data[col * n + j] /= d;
-            }
-            for r in 0..n {
-                if r == col {
-                    continue;
-                }
-                let f = a.get(r, col);
-                if f == 0.0 {
-                    continue;
-                }
-                for j in 0..n {
-                    a.data[r * n + j] -= f * a.data[col * n + j];
-                    inv.data[r * n + j] -= f * inv.data[col * n + j];
-                }
-            }
-        }
-        Some(inv)
-    }
-
-    pub fn to_aff(&self) -> AffMat {
+impl ToAff for Mat {
+    fn to_aff(&self) -> AffMat {
         AffMat {
             rows: self.rows,
             cols: self.cols,

@@ -16,7 +16,7 @@ mod sums;
 
 use std::collections::{BTreeMap, HashMap};
 
-use crate::affine::{AffMat, Mat, Spa, lin_axpy, lin_scale};
+use crate::affine::{AffMat, Mat, Spa, ToAff, lin_axpy, lin_scale};
 use crate::ast::*;
 use crate::builtins;
 use crate::check;

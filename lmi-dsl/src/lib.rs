@@ -18,9 +18,7 @@ pub mod check;
 pub mod data;
 pub mod diagnostics;
 pub mod elaborate;
-pub mod ir;
 mod model;
-pub mod numfmt;
 pub mod pretty;
 pub mod resolve;
 pub mod span;
@@ -31,6 +29,9 @@ use diagnostics::Diagnostic;
 use span::{FileId, SourceSet};
 
 pub use data::ParamSource;
+/// The IR and the number formats live in the contract crate `lmi-ir`; re-exported
+/// under their old paths.
+pub use lmi_ir::{ir, numfmt};
 pub use model::Model;
 
 /// The prelude of constructs (regions, H∞, KYP, H2), written in the language itself.

@@ -8,7 +8,7 @@
 use std::collections::BTreeMap;
 use std::time::Instant;
 
-use lmi_dsl::ir::{
+use lmi_ir::ir::{
     AffineMatrix, Constraint, ConstraintOrigin, LinExpr, LmiProblem, Loc, Objective, Relation,
     ScalarVar, Sense, VarDecl, VarKind,
 };

@@ -41,7 +41,7 @@
 
 use std::borrow::Cow;
 
-use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense};
+use lmi_ir::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense};
 
 use crate::conic::{BlockPos, Cone, ConeOrigin, ConicProblem, Margin, Provenance, RowOrigin};
 use crate::eliminate::{Elimination, eliminate, equality_entries};
@@ -76,13 +76,13 @@ pub enum CompileError {
     /// A per-constraint margin is negative or not finite.
     BadMargin {
         constraint: String,
-        loc: lmi_dsl::ir::Loc,
+        loc: lmi_ir::ir::Loc,
         value: f64,
     },
     /// A constant or coefficient is not finite.
     NonFinite {
         constraint: String,
-        loc: lmi_dsl::ir::Loc,
+        loc: lmi_ir::ir::Loc,
     },
 }
 
@@ -97,7 +97,7 @@ impl std::fmt::Display for CompileError {
             } => write!(
                 f,
                 "{loc}: margin of `{constraint}`: expected a number >= 0, found `{}`",
-                lmi_dsl::numfmt::fmt_report(*value)
+                lmi_ir::numfmt::fmt_report(*value)
             ),
             CompileError::NonFinite { constraint, loc } => {
                 write!(
@@ -445,7 +445,7 @@ fn elimination_notes(e: &Elimination, rewritten: &[Cow<'_, Constraint>]) -> Vec<
             "the equalities {} are inconsistent: an exact combination of {} of their rows reduces to 0 = {} (certified infeasible)",
             names(&mut inc.combination.iter().map(|c| c.0)),
             inc.combination.len(),
-            lmi_dsl::numfmt::fmt_report(crate::eliminate::to_f64(&inc.constant))
+            lmi_ir::numfmt::fmt_report(crate::eliminate::to_f64(&inc.constant))
         ));
     }
     out
@@ -454,7 +454,7 @@ fn elimination_notes(e: &Elimination, rewritten: &[Cow<'_, Constraint>]) -> Vec<
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builder::{Builder, k, lin, lyapunov, v};
+    use lmi_ir::builder::{Builder, k, lin, lyapunov, v};
 
     /// Deterministic pseudo-random numbers in (−1, 1).
     fn lcg(seed: &mut u64) -> f64 {
@@ -475,7 +475,7 @@ mod tests {
 
     /// A problem with every kind of constraint: a partitioned 3x3 strict LMI, an
     /// NSD 2x2 Lyapunov LMI, a 1x1 LMI, a non-symmetric equality.
-    fn mixed() -> lmi_dsl::ir::LmiProblem {
+    fn mixed() -> lmi_ir::ir::LmiProblem {
         let mut b = Builder::default();
         let p = b.sym("P", 2, 1);
         let t = b.scalar("t", 2);
@@ -525,7 +525,7 @@ mod tests {
     /// `svec(sign·M(x)) − μ·svec(D)` of the ORIGINAL constraint's entry at `x` (the
     /// original point of the solver's `y`), within `tol`.
     fn assert_slack_is_the_original_matrix(
-        p: &lmi_dsl::ir::LmiProblem,
+        p: &lmi_ir::ir::LmiProblem,
         c: &Compiled,
         y: &[f64],
         x: &[f64],
@@ -619,7 +619,7 @@ mod tests {
             }
             b.build()
         };
-        let rhs = |p: &lmi_dsl::ir::LmiProblem| {
+        let rhs = |p: &lmi_ir::ir::LmiProblem| {
             let s = SolverSettings::from_options(&p.options).unwrap();
             compile(p, &s).unwrap().conic.b[0]
         };

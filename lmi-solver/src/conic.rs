@@ -22,7 +22,7 @@
 
 use std::ops::Range;
 
-use lmi_dsl::ir::{Loc, Relation};
+use lmi_ir::ir::{Loc, Relation};
 
 /// One cone of the product `K`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -50,7 +50,7 @@ use num_integer::Integer;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 
-use lmi_dsl::ir::{Constraint, LinExpr, Relation, VarId};
+use lmi_ir::ir::{Constraint, LinExpr, Relation, VarId};
 
 use crate::proof::{Dyadic, ExactPoint};
 
@@ -297,7 +297,7 @@ pub fn exact_point_of(x: &[BigRational]) -> ExactPoint {
 /// The entries of an equality that become rows, in row-major order: every entry that
 /// is not structurally zero, of a square equality that is symmetric entry by entry
 /// only the upper triangle (the lower one repeats it).
-pub fn equality_entries(m: &lmi_dsl::ir::AffineMatrix) -> Vec<(usize, usize)> {
+pub fn equality_entries(m: &lmi_ir::ir::AffineMatrix) -> Vec<(usize, usize)> {
     let symmetric =
         m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)));
     let mut out = Vec::new();

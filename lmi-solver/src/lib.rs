@@ -34,12 +34,9 @@ pub mod svec;
 pub mod text;
 pub mod verify;
 
-#[cfg(test)]
-mod builder;
-
 use std::time::Instant;
 
-use lmi_dsl::ir::LmiProblem;
+use lmi_ir::ir::LmiProblem;
 
 pub use compile::{CompileError, Compiled, compile};
 pub use report::{SolveSection, exit_code, report_text};

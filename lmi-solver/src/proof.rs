@@ -55,7 +55,7 @@
 use num_bigint::{BigInt, Sign};
 use num_traits::{Signed, ToPrimitive, Zero};
 
-use lmi_dsl::ir::{AffineMatrix, LinExpr};
+use lmi_ir::ir::{AffineMatrix, LinExpr};
 
 /// Largest LMI size handled by the exact method. Measured with
 /// `cargo run --release -p lmi-solver --example proof_timing` (2-core machine, data

@@ -10,8 +10,8 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use lmi_dsl::ir::{DenseMatrix, LmiProblem, Relation, Sense};
-use lmi_dsl::numfmt::fmt_report;
+use lmi_ir::ir::{DenseMatrix, LmiProblem, Relation, Sense};
+use lmi_ir::numfmt::fmt_report;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -515,7 +515,7 @@ pub fn likely_cause(outcome: &Outcome) -> Option<String> {
 fn constraint_report(
     outcome: &Outcome,
     k: usize,
-    c: &lmi_dsl::ir::Constraint,
+    c: &lmi_ir::ir::Constraint,
     chk: Option<&ConstraintCheck>,
 ) -> ConstraintReport {
     let mut r = ConstraintReport {

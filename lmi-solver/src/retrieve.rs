@@ -20,7 +20,7 @@
 
 use std::collections::BTreeMap;
 
-use lmi_dsl::ir::{DenseMatrix, LmiProblem, VarKind};
+use lmi_ir::ir::{DenseMatrix, LmiProblem, VarKind};
 
 use crate::compile::Compiled;
 use crate::conic::Cone;

@@ -19,8 +19,8 @@
 
 use std::collections::BTreeMap;
 
-use lmi_dsl::builtins;
-use lmi_dsl::ir::{Loc, OptionSetting, OptionValue};
+use lmi_ir::ir::{Loc, OptionSetting, OptionValue};
+use lmi_ir::options;
 
 use crate::conic::{Cone, ConicProblem};
 
@@ -167,7 +167,7 @@ impl std::error::Error for OptionError {}
 
 fn show(v: &OptionValue) -> String {
     match v {
-        OptionValue::Number(x) => format!("`{}`", lmi_dsl::numfmt::fmt_report(*x)),
+        OptionValue::Number(x) => format!("`{}`", lmi_ir::numfmt::fmt_report(*x)),
         OptionValue::Word(w) => format!("`{w}`"),
     }
 }
@@ -183,7 +183,7 @@ impl SolverSettings {
         let mut s = SolverSettings::default();
         let mut errors = Vec::new();
         for (name, setting) in options {
-            if builtins::option(name).is_some()
+            if options::option(name).is_some()
                 && let Err(e) = s.set(name, &setting.value, Some(setting.loc))
             {
                 errors.push(e);
@@ -199,13 +199,13 @@ impl SolverSettings {
     /// Applies a command-line override `name=value` (value text as typed: a number
     /// or a word). Unknown names are an error here, because nobody else checks them.
     pub fn apply_override(&mut self, name: &str, value: &str) -> Result<(), OptionError> {
-        if builtins::option(name).is_none() {
+        if options::option(name).is_none() {
             return Err(OptionError {
                 name: name.to_string(),
                 loc: None,
                 message: format!(
                     "unknown option, expected one of {}",
-                    builtins::OPTIONS
+                    options::OPTIONS
                         .iter()
                         .map(|o| format!("`{}`", o.name))
                         .collect::<Vec<_>>()
@@ -247,8 +247,8 @@ impl SolverSettings {
         }
     }
 
-    /// Sets one option of [`lmi_dsl::builtins::OPTIONS`] from a typed value: the
-    /// value is checked by the table's rule ([`builtins::OptionKind::accepts`], the
+    /// Sets one option of [`lmi_ir::options::OPTIONS`] from a typed value: the
+    /// value is checked by the table's rule ([`options::OptionKind::accepts`], the
     /// same as the language's), then converted.
     pub fn set(
         &mut self,
@@ -261,12 +261,12 @@ impl SolverSettings {
             loc,
             message,
         };
-        let Some(spec) = builtins::option(name) else {
+        let Some(spec) = options::option(name) else {
             return Err(err("unknown option".to_string()));
         };
         let input = match value {
-            OptionValue::Number(x) => builtins::OptionInput::Number(*x),
-            OptionValue::Word(w) => builtins::OptionInput::Word(w),
+            OptionValue::Number(x) => options::OptionInput::Number(*x),
+            OptionValue::Word(w) => options::OptionInput::Word(w),
         };
         if !spec.kind.accepts(input) {
             return Err(err(format!(
@@ -276,12 +276,12 @@ impl SolverSettings {
             )));
         }
         let number = || match input {
-            builtins::OptionInput::Number(x) => x,
-            builtins::OptionInput::Word(_) => f64::INFINITY, // `inf`, the only word number
+            options::OptionInput::Number(x) => x,
+            options::OptionInput::Word(_) => f64::INFINITY, // `inf`, the only word number
         };
         let word = || match input {
-            builtins::OptionInput::Word(w) => w,
-            builtins::OptionInput::Number(_) => "",
+            options::OptionInput::Word(w) => w,
+            options::OptionInput::Number(_) => "",
         };
         let boolean = || word() == "true" || number() == 1.0;
         match name {
@@ -657,7 +657,7 @@ mod tests {
     fn every_option_of_the_table_is_settable_with_its_default() {
         // The table's documented default, set explicitly, gives exactly
         // `SolverSettings::default()`: the table and the settings agree.
-        for o in builtins::OPTIONS {
+        for o in options::OPTIONS {
             assert!(!o.doc.is_empty(), "{}", o.name);
             let mut s = SolverSettings::default();
             s.apply_override(o.name, o.default)
@@ -688,7 +688,7 @@ mod tests {
             "none",
             "mkl",
         ];
-        for o in builtins::OPTIONS {
+        for o in options::OPTIONS {
             for v in values {
                 let text = format!(
                     "option {} = {v};\nvar x: scalar;\nminimize x;\nlmi c: x >= 0;\n",

@@ -57,7 +57,7 @@
 //! maximised. The centred point replaces a verified optimum when it verifies with
 //! `t > 0`, an unverified one whenever it verifies; both objectives are reported.
 
-use lmi_dsl::ir::LmiProblem;
+use lmi_ir::ir::LmiProblem;
 
 use crate::compile::Compiled;
 use crate::conic::{Cone, ConicProblem};
@@ -242,8 +242,8 @@ impl Strategy {
             r.map_or("1".to_string(), |(lo, hi)| {
                 format!(
                     "{} … {}",
-                    lmi_dsl::numfmt::fmt_report(lo),
-                    lmi_dsl::numfmt::fmt_report(hi)
+                    lmi_ir::numfmt::fmt_report(lo),
+                    lmi_ir::numfmt::fmt_report(hi)
                 )
             })
         };
@@ -256,14 +256,14 @@ impl Strategy {
                     a.bisection.map_or(String::new(), |b| format!(
                         "; none verified with the objective bounded by {} (a search bound, \
                          not a proved lower bound)",
-                        lmi_dsl::numfmt::fmt_report(b.1)
+                        lmi_ir::numfmt::fmt_report(b.1)
                     ))
                 ),
                 Pass::Margin => format!(
                     "margin problem (objective dropped, strict margin maximised{})",
                     a.margin_gain.map_or(String::new(), |t| format!(
                         ": extra margin t = {}",
-                        lmi_dsl::numfmt::fmt_report(t)
+                        lmi_ir::numfmt::fmt_report(t)
                     ))
                 ),
                 p => format!(
@@ -279,7 +279,7 @@ impl Strategy {
                     // in the choice of the answer.
                     Some(o) => format!(
                         "verified, optimality gap in original units {}{}",
-                        lmi_dsl::numfmt::fmt_report(o.rel_gap),
+                        lmi_ir::numfmt::fmt_report(o.rel_gap),
                         if a.optimal() {
                             ""
                         } else {
@@ -295,7 +295,7 @@ impl Strategy {
                     Some(Verdict::Violated { by }) => {
                         format!(
                             "not verified (violated by {})",
-                            lmi_dsl::numfmt::fmt_report(by)
+                            lmi_ir::numfmt::fmt_report(by)
                         )
                     }
                     Some(_) => "not verified (objective inconsistent)".to_string(),
@@ -325,13 +325,13 @@ impl Strategy {
         }
         if let Some(c) = &self.centring {
             out.push(match c.skipped {
-                Some(why) => format!("centring (tau {}): skipped, {why}", lmi_dsl::numfmt::fmt_report(c.tau)),
+                Some(why) => format!("centring (tau {}): skipped, {why}", lmi_ir::numfmt::fmt_report(c.tau)),
                 None => format!(
                     "centring (tau {}): optimum {}, centred objective {}, margin gain {}, {} in {} iterations, {}",
-                    lmi_dsl::numfmt::fmt_report(c.tau),
-                    lmi_dsl::numfmt::fmt_report(c.optimum),
-                    lmi_dsl::numfmt::fmt_report(c.objective),
-                    lmi_dsl::numfmt::fmt_report(c.margin_gain),
+                    lmi_ir::numfmt::fmt_report(c.tau),
+                    lmi_ir::numfmt::fmt_report(c.optimum),
+                    lmi_ir::numfmt::fmt_report(c.objective),
+                    lmi_ir::numfmt::fmt_report(c.margin_gain),
                     c.status.raw_name(),
                     c.iterations,
                     match (c.adopted, c.optimum_verified) {

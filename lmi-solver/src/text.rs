@@ -4,7 +4,7 @@
 //!
 //! Stage: `&LmiProblem` + [`Compiled`] → `String`. Same input, same bytes.
 //!
-//! Numbers: [`fmt_report`] (7 significant digits, documented in `lmi_dsl::numfmt`).
+//! Numbers: [`fmt_report`] (7 significant digits, documented in `lmi_ir::numfmt`).
 //!
 //! Indices: unknowns `x0, x1, …` and solver rows are 0-based (as handed to the
 //! solver); matrix entries `(i,j)` and source names `P[1,2]` are 1-based (as the
@@ -12,8 +12,8 @@
 
 use std::fmt::Write as _;
 
-use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense, VarKind};
-use lmi_dsl::numfmt::fmt_report;
+use lmi_ir::ir::{Constraint, LinExpr, LmiProblem, Relation, Sense, VarKind};
+use lmi_ir::numfmt::fmt_report;
 
 use crate::compile::Compiled;
 use crate::conic::Cone;

@@ -51,7 +51,7 @@
 //! caps the verdict at `HoldsWithinTol`. [`check_optimality`] adds evidence about the
 //! objective (not a proof).
 
-use lmi_dsl::ir::{Constraint, LinExpr, LmiProblem, Loc, Relation};
+use lmi_ir::ir::{Constraint, LinExpr, LmiProblem, Loc, Relation};
 
 use crate::compile::{margin_d, margin_of};
 use crate::proof::{self as rigorous, ExactPoint, LmiAtPoint, ProofOutcome, PsdProof};
@@ -202,7 +202,7 @@ impl Proof {
                 exact_zero: true, ..
             } => "exact residual 0".to_string(),
             Proof::Equality { max_abs, .. } => {
-                format!("exact residual {}", lmi_dsl::numfmt::fmt_report(*max_abs))
+                format!("exact residual {}", lmi_ir::numfmt::fmt_report(*max_abs))
             }
             Proof::NotFinite => "not finite".to_string(),
         }
@@ -661,7 +661,7 @@ pub fn check_optimality(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builder::{Builder, lin};
+    use lmi_ir::builder::{Builder, lin};
 
     #[test]
     fn equalities_are_judged_against_their_terms_not_raw_coefficients() {

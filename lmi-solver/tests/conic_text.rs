@@ -2,11 +2,8 @@
 //! hand against the derivations in the comments), and the SDPA round trip of the
 //! same problems.
 
-#[path = "../src/builder.rs"]
-mod builder;
-
-use builder::{Builder, k, lin, lyapunov, v};
 use lmi_dsl::ir::{LmiProblem, Relation};
+use lmi_ir::builder::{Builder, k, lin, lyapunov, v};
 use lmi_solver::export::{expand_equalities, parse_sdpa, to_sdpa};
 use lmi_solver::{SolverSettings, compile, conic_to_text};
 

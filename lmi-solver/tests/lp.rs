@@ -2,11 +2,8 @@
 //! each followed by the verification of its solution. Reference values are derived
 //! by hand in the comments.
 
-#[path = "../src/builder.rs"]
-mod builder;
-
-use builder::{Builder, k, lin, v};
 use lmi_dsl::ir::{LmiProblem, Relation};
+use lmi_ir::builder::{Builder, k, lin, v};
 use lmi_solver::report::SolveSection;
 use lmi_solver::solve::{Certificate, StatusClass};
 use lmi_solver::verify::Evidence;

@@ -2,11 +2,8 @@
 //! `src/lapack`), each followed by the verification of its solution. Reference
 //! values are derived by hand in the comments.
 
-#[path = "../src/builder.rs"]
-mod builder;
-
-use builder::{Builder, add, k, lin, lyapunov, scale, v};
 use lmi_dsl::ir::{LmiProblem, Relation};
+use lmi_ir::builder::{Builder, add, k, lin, lyapunov, scale, v};
 use lmi_solver::solve::StatusClass;
 use lmi_solver::verify::Evidence;
 use lmi_solver::{Outcome, SolverSettings, Status, exit_code, run};

@@ -98,7 +98,7 @@
 use std::ops::Range;
 use std::time::Instant;
 
-use lmi_dsl::ir::{LinExpr, LmiProblem};
+use lmi_ir::ir::{LinExpr, LmiProblem};
 use num_bigint::{BigInt, Sign};
 use num_traits::{Signed, ToPrimitive, Zero};
 
@@ -1485,9 +1485,9 @@ fn certify_primal(problem: &LmiProblem, compiled: &Compiled, z: &[f64]) -> Certi
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::builder::{Builder, k, lin, v};
     use crate::solve::SolverSettings;
-    use lmi_dsl::ir::Relation;
+    use lmi_ir::builder::{Builder, k, lin, v};
+    use lmi_ir::ir::Relation;
 
     fn compiled(p: &LmiProblem) -> Compiled {
         crate::compile(p, &SolverSettings::default()).unwrap()
@@ -1644,7 +1644,7 @@ mod tests {
                         .enumerate()
                         .map(|(j, e)| {
                             if i == j {
-                                crate::builder::add(&e, &k(-1.0))
+                                lmi_ir::builder::add(&e, &k(-1.0))
                             } else {
                                 e
                             }
@@ -1653,7 +1653,7 @@ mod tests {
                 })
                 .collect();
             b.psd("pos", 2, shifted);
-            let lyap = crate::builder::lyapunov(&b, &a, p, &vec![0.0; n * n]);
+            let lyap = lmi_ir::builder::lyapunov(&b, &a, p, &vec![0.0; n * n]);
             b.nsd("decay", 3, lyap);
             let prob = b.build();
             let o = crate::run(&prob, &SolverSettings::default()).unwrap();

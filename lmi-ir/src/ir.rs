@@ -1,6 +1,6 @@
 //! The elaborated problem: scalar decision variables and affine matrix constraints.
 //!
-//! Stage: output of [`crate::elaborate`], input of `lmi-solver`'s `compile`.
+//! Stage: output of `lmi_dsl::elaborate`, input of `lmi-solver`'s `compile`.
 //! Every constraint is `M(x) REL 0` with `M(x) = M0 + Σ xᵢ Mᵢ` stored entry by entry
 //! as [`LinExpr`]s (a dense grid of sparse linear forms).
 //!
@@ -327,19 +327,9 @@ pub struct OptionSetting {
     pub loc: Loc,
 }
 
-/// A dense numeric matrix, row-major (used for parameter values in reports).
-#[derive(Clone, Debug, PartialEq)]
-pub struct DenseMatrix {
-    pub rows: usize,
-    pub cols: usize,
-    pub data: Vec<f64>,
-}
-
-impl DenseMatrix {
-    pub fn get(&self, i: usize, j: usize) -> f64 {
-        self.data[i * self.cols + j]
-    }
-}
+/// A dense numeric matrix, row-major (parameter values, plant matrices, variables in
+/// reports): the toolkit's one matrix type.
+pub type DenseMatrix = crate::Matrix;
 
 /// The kind of a `synth` change of variables.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,13 +1,12 @@
-//! Test-only builder of `LmiProblem` values, so that tests need no parser.
+//! A builder of `LmiProblem` values without the language: for embedders that generate
+//! problems in code, and for the solver's tests, which need no parser.
 //!
-//! Stage: tests only (compiled into unit tests with `#[cfg(test)]`, and included by
-//! the integration tests with `#[path]`). Output: a validated `LmiProblem`.
-//! Invariant: every built problem passes `LmiProblem::validate`.
-#![allow(dead_code)]
+//! Output: a validated `LmiProblem`. Invariant: every built problem passes
+//! `LmiProblem::validate`.
 
 use std::collections::BTreeMap;
 
-use lmi_dsl::ir::{
+use crate::ir::{
     AffineMatrix, BlockLabel, BlockPartition, Constraint, ConstraintOrigin, LinExpr, LmiProblem,
     Loc, Objective, OptionSetting, OptionValue, Relation, ScalarVar, Sense, VarDecl, VarId,
     VarKind,
