@@ -36,8 +36,8 @@ fn actual_lines(diags: &[lmi_dsl::diagnostics::Diagnostic], sources: &SourceSet)
     v.into_iter().map(|x| x.3).collect()
 }
 
-pub fn check_fixture(path: &std::path::Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+/// The fixture's `//@` params and `//~` expected lines.
+fn directives(text: &str) -> (Vec<ParamSource>, Vec<String>) {
     let mut params = Vec::new();
     let mut expected = Vec::new();
     for line in text.lines() {
@@ -54,6 +54,12 @@ pub fn check_fixture(path: &std::path::Path) -> Result<(), String> {
             expected.push(rest.to_string());
         }
     }
+    (params, expected)
+}
+
+pub fn check_fixture(path: &std::path::Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let (params, expected) = directives(&text);
     let name = format!(
         "specs/errors/{}",
         path.file_name().unwrap().to_string_lossy()
@@ -108,4 +114,26 @@ fn every_error_fixture_gives_its_diagnostics() {
         failures.len(),
         failures.join("\n")
     );
+}
+
+/// Snapshots of the rendered diagnostics (plain style, as on a pipe) of every fixture:
+/// the codes, places and messages are checked above against hand-written lines; these
+/// show the whole rendering (labels, help, notes, source excerpts), so a change of a
+/// message or of the renderer shows in review (`cargo insta review`).
+#[test]
+fn rendered_diagnostics_of_every_fixture() {
+    insta::glob!("../../specs/errors", "*.lmi", |path| {
+        let text = std::fs::read_to_string(path).unwrap();
+        let (params, _) = directives(&text);
+        let name = format!(
+            "specs/errors/{}",
+            path.file_name().unwrap().to_string_lossy()
+        );
+        let c = compile(&name, &text, &params);
+        insta::assert_snapshot!(render(
+            &c.diagnostics,
+            &c.sources,
+            lmi_dsl::diagnostics::RenderStyle::Plain
+        ));
+    });
 }
