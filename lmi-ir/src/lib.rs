@@ -7,7 +7,8 @@
 //! - [`options`]: the one table of options (name, kind, default, doc) that the
 //!   language's checker and the solver's settings both read;
 //! - [`numfmt`]: the number formats, each for one purpose;
-//! - [`builder`]: a public builder of `LmiProblem` values without the language.
+//! - [`builder`]: a public builder of `LmiProblem` values without the language;
+//! - [`text`]: the one readable text of the IR (`lmi-ir/2`).
 //!
 //! `lmi-dsl` produces these types and re-exports the modules under their old paths
 //! (`lmi_dsl::ir`, `lmi_dsl::numfmt`, `lmi_dsl::builtins::OPTIONS`); `lmi-solver`
@@ -18,5 +19,6 @@ pub mod ir;
 pub mod matrix;
 pub mod numfmt;
 pub mod options;
+pub mod text;
 
 pub use matrix::Matrix;

@@ -382,8 +382,8 @@ fn reduce_partition(p: &BlockPartition, kept: &[usize]) -> BlockPartition {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::text::problem_to_text;
     use lmi_ir::builder::{Builder, k, scale, v};
+    use lmi_ir::text::problem_to_text;
 
     /// Three LMIs that the rewrite must reduce, written so that the expected result
     /// can be derived by hand (variables a, b, P = [[p11, p12], [p12, p22]], c = (c1, c2)):

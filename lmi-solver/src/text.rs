@@ -1,6 +1,6 @@
-//! Deterministic text forms: the compiled-problem snapshot `lmi-conic/1`
-//! ([`conic_to_text`], `--emit conic`), a plain dump of an IR problem
-//! ([`problem_to_text`], used by the rewrite tests) (numbers in the report format).
+//! The deterministic text of a compiled problem, the snapshot `lmi-conic/1`
+//! ([`conic_to_text`], `--emit conic`), numbers in the report format. (The IR's own
+//! text, which the rewrite tests use, is `lmi_ir::text::problem_to_text`.)
 //!
 //! Stage: `&LmiProblem` + [`Compiled`] → `String`. Same input, same bytes.
 //!
@@ -213,32 +213,6 @@ fn write_partition(out: &mut String, c: &Constraint, indent: &str) {
             );
         }
     }
-}
-
-/// A plain, deterministic dump of an IR problem (declarations, objective,
-/// constraints with their entries), for text-in/text-out tests of rewrites.
-pub fn problem_to_text(p: &LmiProblem) -> String {
-    let mut out = String::new();
-    write_variables(&mut out, p);
-    write_objective(&mut out, p);
-    for c in &p.constraints {
-        let margin = c
-            .margin
-            .map(|m| format!(", margin {}", fmt_report(m)))
-            .unwrap_or_default();
-        let _ = writeln!(
-            out,
-            "constraint `{}`  line {}  {}x{}  {}{margin}",
-            c.name,
-            c.loc.line,
-            c.matrix.rows,
-            c.matrix.cols,
-            relation_text(c.relation, c.strict)
-        );
-        write_partition(&mut out, c, "  ");
-        write_entries(&mut out, c, "  ");
-    }
-    out
 }
 
 /// The `lmi-conic/1` text of a compiled problem (see STYLE.md, "Snapshots of
