@@ -35,35 +35,15 @@ use num_traits::{Signed, ToPrimitive, Zero};
 // ---- deterministic generator ---------------------------------------------------------
 
 /// splitmix64 (Steele, Lea, Flood 2014).
-struct Rng(u64);
+use lmi_testkit::{Random, SplitMix as Rng};
 
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
+/// The draws of the equality cases.
+trait Draws {
+    fn spread(&mut self, lo: i32, hi: i32) -> f64;
+    fn coef(&mut self) -> f64;
+}
 
-    /// Uniform in [0, 1).
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// Uniform integer in `lo..=hi`.
-    fn int(&mut self, lo: i64, hi: i64) -> i64 {
-        lo + (self.next_u64() % (hi - lo + 1) as u64) as i64
-    }
-
-    fn chance(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-
-    fn sign(&mut self) -> f64 {
-        if self.next_u64() & 1 == 0 { 1.0 } else { -1.0 }
-    }
-
+impl Draws for Rng {
     /// `±m·10^e`, mantissa `m` uniform in [1, 10), `e` uniform in `lo..=hi`.
     fn spread(&mut self, lo: i32, hi: i32) -> f64 {
         let m = 1.0 + 9.0 * self.unit();

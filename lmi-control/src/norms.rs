@@ -622,17 +622,16 @@ mod tests {
     use super::*;
     use crate::eigen::spectral_abscissa;
 
-    /// A deterministic xorshift generator (no dev-dependency needed).
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        }
+    use lmi_testkit::{Random, XorShift as Rng};
+
+    /// Matrices of uniform [-1, 1) entries from the shared generator.
+    trait Draw {
+        fn mat(&mut self, r: usize, c: usize) -> Matrix;
+    }
+
+    impl Draw for Rng {
         fn mat(&mut self, r: usize, c: usize) -> Matrix {
-            Matrix::new(r, c, (0..r * c).map(|_| self.next()).collect()).unwrap()
+            Matrix::new(r, c, (0..r * c).map(|_| self.uniform()).collect()).unwrap()
         }
     }
 

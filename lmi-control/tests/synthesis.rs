@@ -14,22 +14,22 @@ use lmi_control::synthesis::{
 use lmi_control::systems::{
     Matrix, NumError, cond, eigenvalues, freq_response, lyapunov, min_eig_sym,
 };
+use lmi_testkit::{Random, XorShift as Rng};
 
 fn m(rows: &[&[f64]]) -> Matrix {
     Matrix::from_rows(rows).unwrap()
 }
 
 /// A deterministic xorshift generator, uniform in [-1, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
+/// Matrices of uniform [-1, 1) entries from the shared generator.
+trait Draw {
+    fn mat(&mut self, r: usize, c: usize) -> Matrix;
+    fn spd(&mut self, n: usize, shift: f64) -> Matrix;
+}
+
+impl Draw for Rng {
     fn mat(&mut self, r: usize, c: usize) -> Matrix {
-        Matrix::new(r, c, (0..r * c).map(|_| self.next()).collect()).unwrap()
+        Matrix::new(r, c, (0..r * c).map(|_| self.uniform()).collect()).unwrap()
     }
     /// G Gᵀ + shift·I, symmetric positive definite.
     fn spd(&mut self, n: usize, shift: f64) -> Matrix {

@@ -7,6 +7,7 @@ use lmi_control::systems::{
     HinfNorm, Matrix, NumError, Region, cond, controllability_gramian, damping_ratio, eigenvalues,
     freq_response, h2_norm, hinf_norm, min_eig_sym, sigma_max_at,
 };
+use lmi_testkit::{Random, XorShift as Rng};
 
 fn m(rows: &[&[f64]]) -> Matrix {
     Matrix::from_rows(rows).unwrap()
@@ -25,16 +26,14 @@ fn hinf(a: &Matrix, b: &Matrix, c: &Matrix, d: &Matrix) -> HinfNorm {
 }
 
 /// A deterministic xorshift generator, uniform in [-1, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-    }
+/// Matrices of uniform [-1, 1) entries from the shared generator.
+trait Draw {
+    fn mat(&mut self, r: usize, c: usize) -> Matrix;
+}
+
+impl Draw for Rng {
     fn mat(&mut self, r: usize, c: usize) -> Matrix {
-        Matrix::new(r, c, (0..r * c).map(|_| self.next()).collect()).unwrap()
+        Matrix::new(r, c, (0..r * c).map(|_| self.uniform()).collect()).unwrap()
     }
 }
 

@@ -5,19 +5,7 @@
 //! affine one: two independent computations of the same matrices.
 
 use lmi_dsl::{ParamSource, compile, compile_at};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        // splitmix64, mapped to [-2, 2).
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^= z >> 31;
-        (z >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
-    }
-}
+use lmi_testkit::{Random, SplitMix};
 
 fn data(path: &str) -> ParamSource {
     let root = env!("CARGO_MANIFEST_DIR");
@@ -36,9 +24,9 @@ fn check(spec: &str, params: &[ParamSource], points: usize) {
     let p = c
         .problem
         .unwrap_or_else(|| panic!("{spec} does not compile: {:?}", c.diagnostics));
-    let mut rng = Rng(0x5EED ^ p.num_vars() as u64);
+    let mut rng = SplitMix(0x5EED ^ p.num_vars() as u64);
     for _ in 0..points {
-        let x: Vec<f64> = (0..p.num_vars()).map(|_| rng.next()).collect();
+        let x: Vec<f64> = (0..p.num_vars()).map(|_| rng.unit() * 4.0 - 2.0).collect();
         let n = compile_at(spec, &text, params, Some(&x));
         let q = n
             .problem

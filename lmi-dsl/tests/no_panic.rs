@@ -3,19 +3,7 @@
 
 use lmi_dsl::diagnostics::{RenderStyle, render};
 use lmi_dsl::{ParamSource, compile};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
+use lmi_testkit::{Random, XorShift as Rng};
 
 const TOKENS: &[&str] = &[
     "param", "var", "let", "def", "lmi", "minimize", "maximize", "option", "synth", "vars", "sym(",

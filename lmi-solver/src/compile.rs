@@ -456,12 +456,13 @@ mod tests {
     use super::*;
     use lmi_ir::builder::{Builder, k, lin, lyapunov, v};
 
-    /// Deterministic pseudo-random numbers in (−1, 1).
+    /// Deterministic pseudo-random numbers in [−1, 1) (the shared MMIX generator).
     fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        use lmi_testkit::Random;
+        let mut g = lmi_testkit::Lcg(*seed);
+        let x = g.uniform();
+        *seed = g.0;
+        x
     }
 
     /// Settings that hand equalities to the solver as `Zero` cones (the encoding these

@@ -106,21 +106,19 @@ pub fn side_of_len(len: usize) -> Option<usize> {
 mod tests {
     use super::*;
 
-    /// A small deterministic generator (64-bit LCG), so that the tests need no crate.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
+    use lmi_testkit::{Lcg, Random};
+
+    /// Random symmetric matrices from the shared generator.
+    trait Sym {
+        fn sym(&mut self, n: usize) -> Vec<f64>;
+    }
+
+    impl Sym for Lcg {
         fn sym(&mut self, n: usize) -> Vec<f64> {
             let mut m = vec![0.0; n * n];
             for i in 0..n {
                 for j in i..n {
-                    let x = self.next();
+                    let x = self.uniform();
                     m[i * n + j] = x;
                     m[j * n + i] = x;
                 }
@@ -200,7 +198,7 @@ mod tests {
             for (a, b) in m.iter().zip(&back) {
                 assert!((a - b).abs() <= 4.0 * f64::EPSILON, "n={n}");
             }
-            let v: Vec<f64> = (0..tri_len(n)).map(|_| g.next()).collect();
+            let v: Vec<f64> = (0..tri_len(n)).map(|_| g.uniform()).collect();
             let again = svec(n, &smat(n, &v));
             for (a, b) in v.iter().zip(&again) {
                 assert!((a - b).abs() <= 4.0 * f64::EPSILON, "n={n}");

@@ -50,7 +50,7 @@ fn gemm(
 
 #[test]
 fn gemm_matches_triple_loop_for_all_transposes_scalings_and_strides() {
-    let mut rng = Rng::new(1);
+    let mut rng = Rng(1);
     let shapes = [
         (1, 1, 1),
         (5, 7, 3),
@@ -121,7 +121,7 @@ fn gemm_matches_triple_loop_for_all_transposes_scalings_and_strides() {
 fn gemm_large_enough_for_the_parallel_path() {
     // 2·n³ = 1.6·10⁷ flops, above the default rayon threshold.
     let n = 200;
-    let mut rng = Rng::new(2);
+    let mut rng = Rng(2);
     let a = Padded::random(n, n, 1, &mut rng);
     let b = Padded::random(n, n, 0, &mut rng);
     let mut c = Padded::filled(n, n, 3, 0.0);
@@ -193,7 +193,7 @@ impl Strided {
 
 #[test]
 fn gemv_matches_definition_for_all_increments() {
-    let mut rng = Rng::new(3);
+    let mut rng = Rng(3);
     for (m, n) in [(1, 1), (4, 7), (9, 3), (0, 3), (3, 0), (50, 41)] {
         for t in [b'N', b'T', b'c'] {
             let tr = t != b'N';
@@ -262,7 +262,7 @@ fn gemv_matches_definition_for_all_increments() {
 
 #[test]
 fn symv_reads_only_its_triangle_and_matches_definition() {
-    let mut rng = Rng::new(4);
+    let mut rng = Rng(4);
     for n in [0, 1, 2, 5, 31] {
         for uplo in [b'U', b'L', b'u', b'l'] {
             let upper = uplo.eq_ignore_ascii_case(&b'U');
@@ -332,7 +332,7 @@ fn check_triangle(c: &Padded, want: &[Vec<f64>], upper: bool, k: usize, what: &s
 
 #[test]
 fn syrk_matches_definition_and_leaves_the_other_triangle() {
-    let mut rng = Rng::new(5);
+    let mut rng = Rng(5);
     for (n, k) in [(1, 1), (4, 3), (6, 0), (0, 3), (13, 20), (150, 140)] {
         for uplo in [b'U', b'l'] {
             let upper = uplo == b'U';
@@ -387,7 +387,7 @@ fn syrk_matches_definition_and_leaves_the_other_triangle() {
 
 #[test]
 fn syr2k_matches_definition_and_leaves_the_other_triangle() {
-    let mut rng = Rng::new(6);
+    let mut rng = Rng(6);
     for (n, k) in [(1, 1), (3, 2), (5, 0), (0, 2), (12, 7), (140, 150)] {
         for uplo in [b'u', b'L'] {
             let upper = uplo == b'u';

@@ -38,7 +38,7 @@ fn reconstruct(f: &[Vec<f64>], upper: bool) -> Vec<Vec<f64>> {
 
 #[test]
 fn potrf_reconstructs_a_and_leaves_the_other_triangle() {
-    let mut rng = Rng::new(10);
+    let mut rng = Rng(10);
     for n in [1, 2, 3, 5, 16, 40, 129, 250] {
         for uplo in [b'U', b'L', b'u', b'l'] {
             let upper = uplo.eq_ignore_ascii_case(&b'U');
@@ -82,7 +82,7 @@ fn potrf_reports_the_first_bad_leading_minor() {
     // Orders 1..=lead form a random SPD block M; row/column `lead` is zero except
     // A[lead][lead] = -1, so the minor of order lead + 1 is det(M)·(-1) < 0: info = lead + 1.
     // The rows after it are arbitrary. (4, 7) runs the unblocked path, (45, 60) faer's.
-    let mut rng = Rng::new(11);
+    let mut rng = Rng(11);
     for (lead, n) in [(4, 7), (45, 60)] {
         let m = spd(lead, &mut rng);
         let mut full = sym_random(n, &mut rng);
@@ -147,7 +147,7 @@ fn potrf_argument_errors_and_empty() {
 
 #[test]
 fn potrs_solves_with_the_factor() {
-    let mut rng = Rng::new(12);
+    let mut rng = Rng(12);
     for n in [1, 4, 20, 130] {
         for nrhs in [1, 3] {
             for uplo in [b'L', b'U'] {

@@ -107,7 +107,7 @@ fn check_pairs(full: &[Vec<f64>], e: &Eig) {
 
 #[test]
 fn syevr_all_pairs_satisfy_the_definition() {
-    let mut rng = Rng::new(20);
+    let mut rng = Rng(20);
     for n in [1, 2, 4, 10, 50, 130] {
         for uplo in [b'U', b'L', b'l'] {
             let upper = uplo == b'U';

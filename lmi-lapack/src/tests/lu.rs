@@ -30,7 +30,7 @@ fn permute(a: &mut [Vec<f64>], ipiv: &[c_int]) {
 
 #[test]
 fn gesv_solves_and_its_factors_reconstruct_pa() {
-    let mut rng = Rng::new(40);
+    let mut rng = Rng(40);
     for n in [1, 2, 5, 30, 130, 200] {
         for nrhs in [0, 1, 4] {
             let a0 = Padded::random(n, n, 2, &mut rng);

@@ -32,27 +32,9 @@ pub(super) fn ci(x: usize) -> c_int {
     x as c_int
 }
 
-/// SplitMix64: small, seeded, and good enough for test matrices.
-pub(super) struct Rng(u64);
-
-impl Rng {
-    pub(super) fn new(seed: u64) -> Self {
-        Self(seed)
-    }
-
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [-1, 1).
-    pub(super) fn uniform(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 52) as f64 - 1.0
-    }
-}
+pub(super) use lmi_testkit::Random;
+/// SplitMix64 (the shared test generator): small, seeded, good enough for test matrices.
+pub(super) use lmi_testkit::SplitMix as Rng;
 
 /// A column-major `rows × cols` matrix stored with leading dimension `ld = rows + pad`; the pad
 /// rows (and one extra column's worth at the end) hold [`SENTINEL`].

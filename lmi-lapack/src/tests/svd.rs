@@ -155,7 +155,7 @@ const SHAPES: [(usize, usize); 8] = [
 
 #[test]
 fn gesdd_every_job_reconstructs_a() {
-    let mut rng = Rng::new(30);
+    let mut rng = Rng(30);
     for &(m, n) in &SHAPES {
         let a0 = Padded::random(m, n, 2, &mut rng);
         let a = a0.dense();
@@ -190,7 +190,7 @@ fn gesdd_every_job_reconstructs_a() {
 
 #[test]
 fn gesvd_job_combinations_reconstruct_a() {
-    let mut rng = Rng::new(31);
+    let mut rng = Rng(31);
     let jobs = [
         (b'A', b'A'),
         (b'S', b'S'),
