@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use lmi_dsl::diagnostics::Diagnostic;
 use lmi_dsl::{Compilation, Model, ParamSource};
+use lmi_solver::report::Status;
 use lmi_solver::{Outcome, SolverSettings};
 
 /// Seconds per stage of a [`solve_text`] run.
@@ -44,10 +45,21 @@ pub struct Run {
 }
 
 impl Run {
-    /// The exit code of the run's verdict ([`crate::report::status`]): 0 only when the
-    /// solution is verified and so are the recovered controllers.
+    /// The verdict of the run, decided here and nowhere else: the solve's [`Status`],
+    /// turned into `controller_not_verified` when the point verified but a recovered
+    /// controller did not. The report ([`crate::report::Report`]) and the exit code
+    /// follow from it.
+    pub fn status(&self) -> Status {
+        match Status::of(&self.outcome) {
+            Status::Solved if !self.controllers.verified() => Status::ControllerNotVerified,
+            s => s,
+        }
+    }
+
+    /// The exit code of [`Run::status`]: 0 only when the solution is verified and so
+    /// are the recovered controllers.
     pub fn exit_code(&self) -> i32 {
-        crate::report::status(self).exit_code()
+        self.status().exit_code()
     }
 }
 

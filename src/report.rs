@@ -1,6 +1,7 @@
 //! The one report of a run, typed: [`Report::new`] builds it once from a
-//! [`pipeline::Run`] (and the conflict, when one was searched), deciding `status`,
-//! `verified` and the exit code in one place; text ([`Report::render_text`]) and JSON
+//! [`pipeline::Run`] (and the conflict, when one was searched), with `status`,
+//! `verified` and the exit code from the run's one verdict
+//! ([`pipeline::Run::status`]); text ([`Report::render_text`]) and JSON
 //! ([`Report::to_json`]) are both rendered from that value. The JSON Schema is
 //! generated from these types ([`schema`]) and published at
 //! `docs/schema/lmi-report.schema.json`; `tests/report_schema.rs` checks that the file
@@ -271,10 +272,9 @@ fn closed_loop(r: &ControllerReport) -> ClosedLoopReport {
 }
 
 impl Report {
-    /// The report of `run`, with the `conflict` found for it (if searched). The one
-    /// place where the run's verdict is decided: the solve's [`Status`], turned into
-    /// `controller_not_verified` when the point verified but a recovered controller
-    /// did not; `verified` and the exit code follow from the status.
+    /// The report of `run`, with the `conflict` found for it (if searched); its status
+    /// is the run's verdict ([`pipeline::Run::status`], decided there only), and
+    /// `verified` and the exit code follow from it.
     pub fn new(run: &pipeline::Run, conflict: Option<Conflict>) -> Report {
         let problem = run
             .compilation
@@ -283,7 +283,7 @@ impl Report {
             .expect("a run has a problem");
         let has_controllers = !run.controllers.synths.is_empty();
         let controller_verified = has_controllers.then(|| run.controllers.verified());
-        let status = status(run);
+        let status = run.status();
         Report {
             format: REPORT_FORMAT.to_string(),
             file: problem.file.clone(),
@@ -457,16 +457,6 @@ impl Report {
             }
         ));
         s
-    }
-}
-
-/// The verdict of a run (see [`Report::new`]): the solve's [`Status`], turned into
-/// `controller_not_verified` when the point verified but a recovered controller did
-/// not. [`pipeline::Run::exit_code`] is this status's exit code.
-pub fn status(run: &pipeline::Run) -> Status {
-    match Status::of(&run.outcome) {
-        Status::Solved if !run.controllers.verified() => Status::ControllerNotVerified,
-        s => s,
     }
 }
 
