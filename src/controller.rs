@@ -156,8 +156,12 @@ pub struct SynthResult {
     pub recovery_error: f64,
 }
 
-/// The outcome of one check in original coordinates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// The outcome of one check in original coordinates (`verdict` of the report's
+/// checks, in snake case; [`Verdict::as_str`] is the text report's word).
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
 pub enum Verdict {
     /// Holds with a margin larger than its tolerance.
     Holds,

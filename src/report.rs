@@ -107,46 +107,6 @@ pub enum ControllerEntry {
     Failed { error: String },
 }
 
-/// The verdict word of a check in original coordinates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum CheckVerdict {
-    Holds,
-    Marginal,
-    Fails,
-    CannotConfirm,
-    LmiOnly,
-    Unchecked,
-}
-
-impl From<controller::Verdict> for CheckVerdict {
-    fn from(v: controller::Verdict) -> CheckVerdict {
-        use controller::Verdict as V;
-        match v {
-            V::Holds => CheckVerdict::Holds,
-            V::Marginal => CheckVerdict::Marginal,
-            V::Fails => CheckVerdict::Fails,
-            V::CannotConfirm => CheckVerdict::CannotConfirm,
-            V::LmiOnly => CheckVerdict::LmiOnly,
-            V::Unchecked => CheckVerdict::Unchecked,
-        }
-    }
-}
-
-impl CheckVerdict {
-    /// The word of the text report.
-    pub fn text(self) -> &'static str {
-        match self {
-            CheckVerdict::Holds => "holds",
-            CheckVerdict::Marginal => "marginal",
-            CheckVerdict::Fails => "FAILS",
-            CheckVerdict::CannotConfirm => "cannot be confirmed",
-            CheckVerdict::LmiOnly => "LMI only",
-            CheckVerdict::Unchecked => "unchecked",
-        }
-    }
-}
-
 /// One check in original coordinates.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct CheckReport {
@@ -155,7 +115,7 @@ pub struct CheckReport {
     pub value: Num,
     pub bound: Num,
     pub holds: bool,
-    pub verdict: CheckVerdict,
+    pub verdict: controller::Verdict,
     pub method: String,
 }
 
@@ -255,7 +215,7 @@ fn closed_loop(r: &ControllerReport) -> ClosedLoopReport {
                 value: Num(c.value),
                 bound: Num(c.bound),
                 holds: c.holds,
-                verdict: c.verdict.into(),
+                verdict: c.verdict,
                 method: c.method.clone(),
             })
             .collect(),
@@ -413,15 +373,15 @@ impl Report {
             s.push_str("\nchecks in original coordinates (independent of the LMIs):\n");
             for c in &cl.checks {
                 let numbers = match c.verdict {
-                    CheckVerdict::Unchecked => String::new(),
-                    CheckVerdict::LmiOnly => format!(": {}", f(&c.value)),
+                    controller::Verdict::Unchecked => String::new(),
+                    controller::Verdict::LmiOnly => format!(": {}", f(&c.value)),
                     _ if c.bound.0.is_nan() => format!(": {}", f(&c.value)),
                     _ => format!(": {} (bound {})", f(&c.value), f(&c.bound)),
                 };
                 s.push_str(&format!(
                     "  {:<18} {:<6} {}{}\n      {}\n",
                     c.constraint,
-                    c.verdict.text(),
+                    c.verdict.as_str(),
                     c.what,
                     numbers,
                     c.method

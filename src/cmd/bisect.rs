@@ -3,16 +3,12 @@
 
 use std::process::ExitCode;
 
-use super::{params, read, show_diagnostics};
+use super::{input, show_diagnostics};
 use crate::{BisectArgs, BoundaryArg};
 
 pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
-    let params = match params(&a.spec) {
-        Ok(p) => p,
-        Err(code) => return code,
-    };
-    let text = match read(&a.spec.file) {
-        Ok(t) => t,
+    let (params, text) = match input(&a.spec) {
+        Ok(x) => x,
         Err(code) => return code,
     };
     let range = a

@@ -40,6 +40,11 @@ pub fn params(a: &SpecArgs) -> Result<Vec<lmi_dsl::ParamSource>, ExitCode> {
     Ok(out)
 }
 
+/// The spec's params (`--data`, `--set`) and its text; `Err` is the exit code.
+pub fn input(a: &SpecArgs) -> Result<(Vec<lmi_dsl::ParamSource>, String), ExitCode> {
+    Ok((params(a)?, read(&a.file)?))
+}
+
 pub fn read(path: &str) -> Result<String, ExitCode> {
     std::fs::read_to_string(path).map_err(|e| {
         eprintln!("error: cannot read `{path}`: {e}");

@@ -5,16 +5,12 @@ use std::process::ExitCode;
 
 use lmi::pipeline::{self, RunFailure};
 
-use super::{params, read, show_diagnostics};
+use super::{input, show_diagnostics};
 use crate::SimulateCmdArgs;
 
 pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
-    let params = match params(&a.spec) {
-        Ok(p) => p,
-        Err(code) => return code,
-    };
-    let text = match read(&a.spec.file) {
-        Ok(t) => t,
+    let (params, text) = match input(&a.spec) {
+        Ok(x) => x,
         Err(code) => return code,
     };
     let run = match pipeline::solve_text(&a.spec.file, &text, &params, &a.options) {
