@@ -11,18 +11,22 @@
 //! the names to use in diagnostics. Diagnostics are collected, never thrown; rendering
 //! happens at the edge ([`diagnostics::render`]).
 
+// The public surface: what an embedder needs (the model and its compilations, the
+// values, diagnostics and their sources, param sources, the text forms, the synth
+// frames, the builtins table). The checker, the resolver and the parser (pest stays
+// behind this wall) are private stages reached through `Model`.
 pub mod affine;
 pub mod ast;
 pub mod builtins;
-pub mod check;
+mod check;
 pub mod data;
 pub mod diagnostics;
 pub mod elaborate;
 mod model;
 pub mod pretty;
-pub mod resolve;
+mod resolve;
 pub mod span;
-pub mod syntax;
+mod syntax;
 pub mod synth;
 
 use diagnostics::Diagnostic;
