@@ -48,16 +48,63 @@ pub fn compile_file(path: &str, params: &[ParamSource]) -> Result<Compilation, S
 
 /// Write `contents` to `path` atomically: a temporary file in the same directory,
 /// then a rename, so that a failed run leaves no half-written file. `-` is stdout.
-pub fn write_atomic(path: &str, contents: &str) -> Result<(), String> {
+/// Why an output could not be written.
+#[derive(Debug, PartialEq, Eq)]
+pub enum OutputError {
+    /// The reader closed stdout early (`lmi compile … | head`): the output ends
+    /// quietly, with the conventional status of a process stopped by SIGPIPE.
+    Closed,
+    /// Any other failure (a full disk, a missing directory), with the path.
+    Failed(String),
+}
+
+impl OutputError {
+    /// Prints the error (nothing for [`OutputError::Closed`]) and gives the exit
+    /// code: 141 (128 + SIGPIPE) for a closed pipe, 1 otherwise.
+    pub fn report(&self) -> std::process::ExitCode {
+        match self {
+            OutputError::Closed => std::process::ExitCode::from(141),
+            OutputError::Failed(e) => {
+                eprintln!("error: {e}");
+                std::process::ExitCode::from(1)
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for OutputError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            OutputError::Closed => write!(f, "stdout was closed by its reader"),
+            OutputError::Failed(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+/// Writes to stdout without panicking (see [`OutputError`]).
+pub fn write_stdout(contents: &str) -> Result<(), OutputError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out
+        .write_all(contents.as_bytes())
+        .and_then(|()| out.flush())
+    {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(OutputError::Closed),
+        Err(e) => Err(OutputError::Failed(format!("cannot write to stdout: {e}"))),
+    }
+}
+
+pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
     use std::io::Write;
     if path == "-" {
-        print!("{contents}");
-        return Ok(());
+        return write_stdout(contents);
     }
     let p = std::path::Path::new(path);
     // Devices and pipes (e.g. /dev/null) cannot be renamed onto: write them directly.
     if p.exists() && !p.is_file() {
-        return std::fs::write(p, contents).map_err(|e| format!("cannot write `{path}`: {e}"));
+        return std::fs::write(p, contents)
+            .map_err(|e| OutputError::Failed(format!("cannot write `{path}`: {e}")));
     }
     let dir = match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -76,7 +123,7 @@ pub fn write_atomic(path: &str, contents: &str) -> Result<(), String> {
     })();
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(format!("cannot write `{path}`: {e}"));
+        return Err(OutputError::Failed(format!("cannot write `{path}`: {e}")));
     }
     Ok(())
 }

@@ -197,14 +197,14 @@ fn main() -> ExitCode {
         #[cfg(feature = "simulate")]
         Cmd::Simulate(a) => cmd::simulate::cmd_simulate(&a),
         Cmd::Schema { of } => {
-            print!(
-                "{}",
-                match of {
-                    SchemaOf::Report => lmi::report::schema(),
-                    SchemaOf::Bisect => lmi::bisect::schema(),
-                }
-            );
-            ExitCode::SUCCESS
+            let schema = match of {
+                SchemaOf::Report => lmi::report::schema(),
+                SchemaOf::Bisect => lmi::bisect::schema(),
+            };
+            match lmi::write_stdout(&schema) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => e.report(),
+            }
         }
         #[cfg(feature = "simulate")]
         Cmd::Friction(a) => cmd::simulate::cmd_friction(&a),

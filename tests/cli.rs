@@ -279,3 +279,35 @@ fn json_status_agrees_with_verified_and_the_controller() {
     assert_eq!(v["status"], "solved");
     assert_eq!(v["closed_loop"]["analysis"]["verified"], true);
 }
+
+/// A reader that stops early (`lmi compile … | head`) closes the pipe: the output
+/// ends quietly with 141 (128 + SIGPIPE, as a process stopped by the signal), never a
+/// panic (it was exit 101,
+/// "failed printing to stdout: Broken pipe"). The IR of a 200x200 LMI is far more than
+/// a pipe buffer, so the writes after the close do fail.
+#[test]
+fn a_closed_stdout_pipe_is_not_a_panic() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let spec = tmp("big.lmi");
+    std::fs::write(
+        &spec,
+        "param n = 200;\nvar P: sym(n);\nlmi pos: P >= eye(n);\n",
+    )
+    .unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lmi"))
+        .args(["compile", spec.to_str().unwrap(), "--emit", "ir"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 8];
+    child.stdout.take().unwrap().read_exact(&mut first).unwrap();
+    assert_eq!(&first, b"lmi-ir/2");
+    // The read end is dropped here, with most of the output not yet written.
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(141), "{err}");
+    assert!(err.trim().is_empty(), "a closed pipe prints nothing: {err}");
+}

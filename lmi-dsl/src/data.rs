@@ -153,14 +153,19 @@ pub fn overrides(sources: &mut SourceSet, params: &[ParamSource]) -> (Overrides,
                 let root: serde_json::Value = match serde_json::from_str(text) {
                     Ok(v) => v,
                     Err(e) => {
-                        let off = line_col_offset(text, e.line(), e.column());
-                        diags.push(
-                            Diagnostic::error(
-                                codes::BAD_DATA,
-                                format!("`{file}` is not valid JSON: {e}"),
-                            )
-                            .at(Span::new(fid, off, (off + 1).min(text.len())), "here"),
-                        );
+                        let (start, end) =
+                            char_at(text, line_col_offset(text, e.line(), e.column()));
+                        let mut d = Diagnostic::error(
+                            codes::BAD_DATA,
+                            format!("`{file}` is not valid JSON: {e}"),
+                        )
+                        .at(Span::new(fid, start, end), "here");
+                        if text.starts_with('\u{feff}') {
+                            d = d.with_help(
+                                "the file starts with a byte-order mark (U+FEFF), which JSON does not allow: save it as UTF-8 without BOM",
+                            );
+                        }
+                        diags.push(d);
                         continue;
                     }
                 };
@@ -237,6 +242,20 @@ fn shown(m: &Mat) -> String {
         })
         .collect();
     format!("[{}]", rows.join("; "))
+}
+
+/// The byte range of the character at (or containing) byte `off`: a span never ends
+/// inside a multi-byte character (a BOM, `é`), which the renderer cannot slice.
+fn char_at(text: &str, off: usize) -> (usize, usize) {
+    let mut start = off.min(text.len());
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let end = text[start..]
+        .chars()
+        .next()
+        .map_or(start, |c| start + c.len_utf8());
+    (start, end)
 }
 
 fn line_col_offset(text: &str, line: usize, col: usize) -> usize {

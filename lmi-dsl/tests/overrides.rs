@@ -218,3 +218,29 @@ fn a_model_elaborated_many_times_agrees_with_fresh_compiles() {
     };
     assert_eq!(key(&c), key(&as_text));
 }
+
+/// A `--data` file whose JSON error sits at a multi-byte character (a byte-order
+/// mark, `é`) is an error pointing at that character, rendered without a panic (the
+/// span used to end inside the character and the renderer panicked); a BOM gets a
+/// hint.
+#[test]
+fn a_json_error_at_a_multibyte_character_renders() {
+    use lmi_dsl::diagnostics::{RenderStyle, render};
+    for (text, at) in [("\u{feff}{\"a\": 2}", 0), ("{\"a\": é}", 6)] {
+        let data = ParamSource::Data {
+            file: "d.json".into(),
+            text: text.into(),
+            pointer: None,
+        };
+        let c = compile("damped_plant.lmi", DAMPED_PLANT, &[data]);
+        let errs = errors(&c);
+        assert_eq!(errs.len(), 1, "{errs:?}");
+        assert_eq!(errs[0].code, codes::BAD_DATA);
+        let span = errs[0].primary_span().unwrap();
+        assert_eq!(span.start as usize, at, "{errs:?}");
+        assert!(text.is_char_boundary(span.end as usize));
+        let shown = render(&c.diagnostics, &c.sources, RenderStyle::Plain);
+        assert!(shown.contains("d.json:1:"), "{shown}");
+        assert_eq!(shown.contains("byte-order mark"), at == 0, "{shown}");
+    }
+}

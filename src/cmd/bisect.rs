@@ -59,13 +59,14 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
             if a.json.as_deref() == Some("-") {
                 eprint!("{}", lmi::bisect::report_text(&b));
             } else {
-                print!("{}", lmi::bisect::report_text(&b));
+                if let Err(e) = lmi::write_stdout(&lmi::bisect::report_text(&b)) {
+                    return e.report();
+                }
             }
             if let Some(out) = &a.json
                 && let Err(e) = lmi::write_atomic(out, &report.to_json())
             {
-                eprintln!("error: {e}");
-                return ExitCode::from(1);
+                return e.report();
             }
             ExitCode::from(report.exit_code as u8)
         }

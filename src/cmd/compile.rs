@@ -30,8 +30,5 @@ pub fn cmd_compile(
             }
         }
     };
-    lmi::write_atomic(output.unwrap_or("-"), &text).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(1)
-    })
+    lmi::write_atomic(output.unwrap_or("-"), &text).map_err(|e| e.report())
 }

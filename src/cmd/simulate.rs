@@ -65,7 +65,9 @@ pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
     );
     match gms_sim::cli::run_simulate_with(&a.sim, &design, &plant) {
         Ok(report) => {
-            print!("{report}");
+            if let Err(e) = lmi::write_stdout(&report.to_string()) {
+                return e.report();
+            }
             ExitCode::SUCCESS
         }
         Err(e) => {

@@ -47,13 +47,14 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
     if !a.quiet && json_on_stdout {
         eprint!("{}", report.render_text());
     } else if !a.quiet {
-        print!("{}", report.render_text());
+        if let Err(e) = lmi::write_stdout(&report.render_text()) {
+            return e.report();
+        }
     }
     if let Some(out) = &a.json
         && let Err(e) = lmi::write_atomic(out, &report.to_json())
     {
-        eprintln!("error: {e}");
-        return ExitCode::from(1);
+        return e.report();
     }
     ExitCode::from(report.exit_code as u8)
 }

@@ -382,7 +382,40 @@ impl<'a> Elab<'a> {
         for i in 0..nb {
             for j in 0..mb {
                 if mats[i][j].is_none() {
-                    let t = mats[j][i].as_ref().expect("mirror").transpose();
+                    let Some(t) = mats[j][i].as_ref().map(AffMat::transpose) else {
+                        return Value::Error;
+                    };
+                    // The mirror of block (j, i) is its transpose, which fits block
+                    // (i, j)'s place only when the block sizes are symmetric.
+                    if (t.rows, t.cols) != (hs[i], ws[j]) {
+                        self.push(
+                            Diagnostic::error(
+                                codes::BAD_STAR,
+                                format!(
+                                    "block ({}, {}) `*` mirrors block ({}, {}), so it is {}, but its place is {}",
+                                    i + 1,
+                                    j + 1,
+                                    j + 1,
+                                    i + 1,
+                                    shape_str(t.rows, t.cols),
+                                    shape_str(hs[i], ws[j])
+                                ),
+                            )
+                            .at(rows[i][j].span(), format!("must be {}", shape_str(hs[i], ws[j])))
+                            .with_label(
+                                rows[j][i].span(),
+                                format!("this is {}", shape_str(t.cols, t.rows)),
+                            )
+                            .with_help(format!(
+                                "a `*` block needs a symmetric block structure: block row {} is {} high, block column {} is {} wide",
+                                i + 1,
+                                hs[i],
+                                i + 1,
+                                ws[i]
+                            )),
+                        );
+                        return Value::Error;
+                    }
                     mats[i][j] = Some(t);
                 }
             }
