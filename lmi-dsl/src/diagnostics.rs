@@ -273,14 +273,28 @@ pub fn edit_distance(a: &str, b: &str) -> usize {
 }
 
 /// The closest candidate within a small edit distance (case-insensitive matches first).
+/// Names longer than this get no "did you mean" suggestion (see [`did_you_mean`]).
+pub const SUGGEST_MAX_CHARS: usize = 64;
+
 pub fn did_you_mean<'a>(
     name: &str,
     candidates: impl IntoIterator<Item = &'a str>,
 ) -> Option<&'a str> {
+    // The cost is bounded: an edit distance is computed only for names of at most
+    // SUGGEST_MAX_CHARS characters whose lengths differ by at most the limit (the
+    // distance is at least the difference), so a 20 000-character name costs nothing.
+    let len = name.chars().count();
+    if len > SUGGEST_MAX_CHARS {
+        return None;
+    }
     let lower = name.to_lowercase();
     let mut best: Option<(usize, &str)> = None;
     for c in candidates {
         if c == name {
+            continue;
+        }
+        let clen = c.chars().count();
+        if clen > SUGGEST_MAX_CHARS || clen.abs_diff(len) > len / 3 && c.to_lowercase() != lower {
             continue;
         }
         let d = if c.to_lowercase() == lower {

@@ -151,3 +151,24 @@ fn bad_param_sources_never_panic() {
         run(spec, &params);
     }
 }
+
+/// A 20 000-character unknown name beside a declared one of the same length: an
+/// error, located, with no suggestion (the edit distance of two such names needed a
+/// 20 000 x 20 000 table, 3.2 GB); short typos still get theirs.
+#[test]
+fn a_huge_unknown_name_gets_no_suggestion() {
+    let long_a = "a".repeat(20_000);
+    let long_b = format!("{}b", "a".repeat(19_999));
+    let text = format!("var {long_a}: scalar;\nlmi c: {long_b} >= 0;\n");
+    let c = compile("long.lmi", &text, &[]);
+    let errs: Vec<_> = c.diagnostics.iter().filter(|d| d.is_error()).collect();
+    assert!(!errs.is_empty());
+    assert!(
+        errs.iter()
+            .all(|d| d.help.is_none() && d.primary_span().is_some()),
+        "{errs:?}"
+    );
+    use lmi_dsl::diagnostics::did_you_mean;
+    assert_eq!(did_you_mean("lyapp", ["lyap", "pos"]), Some("lyap"));
+    assert_eq!(did_you_mean(&long_b, [long_a.as_str()]), None);
+}

@@ -157,21 +157,35 @@ impl Progress {
     }
 }
 
+/// The most output samples (`duration / dt + 1`) one trajectory may have: 10⁷, about
+/// 1 GB of CSV, and what the servo simulation keeps in memory per trace (a few
+/// hundred MB). `--duration 1e300` used to run until the disk filled.
+pub const MAX_OUTPUT_ROWS: f64 = 1e7;
+
+/// `duration` is finite and >= 0, `dt` finite and > 0, and the output grid has at most
+/// [`MAX_OUTPUT_ROWS`] samples.
+fn check_grid(duration: f64, dt: f64) -> Result<()> {
+    if !(duration >= 0.0 && duration.is_finite()) {
+        return Err(Error::param(format!(
+            "`--duration` must be non-negative, found {duration}"
+        )));
+    }
+    if !(dt > 0.0 && dt.is_finite()) {
+        return Err(Error::param(format!("`--dt` must be positive, found {dt}")));
+    }
+    let rows = duration / dt + 1.0;
+    if rows > MAX_OUTPUT_ROWS {
+        return Err(Error::param(format!(
+            "`--duration {duration}` at `--dt {dt}` gives {rows:.3e} output samples, more than the limit of {MAX_OUTPUT_ROWS:e}: raise `--dt` or shorten `--duration`"
+        )));
+    }
+    Ok(())
+}
+
 /// Runs `lmi friction`.
 pub fn run_friction(args: &FrictionArgs) -> Result<FrictionReport> {
     let params = GmsParams::from_json_file(&args.params)?;
-    if !(args.duration >= 0.0 && args.duration.is_finite()) {
-        return Err(Error::param(format!(
-            "`--duration` must be non-negative, found {}",
-            args.duration
-        )));
-    }
-    if !(args.dt > 0.0 && args.dt.is_finite()) {
-        return Err(Error::param(format!(
-            "`--dt` must be positive, found {}",
-            args.dt
-        )));
-    }
+    check_grid(args.duration, args.dt)?;
     let drive = if let Some(p) = &args.displacement {
         Drive::Displacement(Box::new(read_signal_csv(p)?))
     } else if let Some(p) = &args.velocity {
@@ -426,6 +440,7 @@ pub fn run_simulate_with(
         };
         spec.validate()?;
         let duration = args.duration.unwrap_or(5.0 * spec.period());
+        check_grid(duration, args.dt)?;
         let reference = spec.signal();
         let sc = ServoScenario {
             design: &design,

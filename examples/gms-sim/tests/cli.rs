@@ -133,6 +133,14 @@ fn bad_input_gives_clear_errors_and_no_output() {
     check(&a, "`m` must be positive, found 0");
     std::fs::write(&p, "{not json").unwrap();
     check(&a, "invalid JSON");
+    // A grid beyond the sample limit is refused before anything is written (it used
+    // to run until the disk filled: 145 MB/s of CSV for `--duration 1e300`).
+    let mut b = args(&dir);
+    b.duration = 1e300;
+    check(&b, "more than the limit of 1e7");
+    b.duration = 1.0;
+    b.dt = 1e-8;
+    check(&b, "raise `--dt` or shorten `--duration`");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
