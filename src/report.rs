@@ -12,7 +12,7 @@
 
 use std::collections::BTreeMap;
 
-use lmi_solver::report::{MatrixValue, Num, SolveSection, SolveTimes, Status};
+use lmi_solver::report::{MatrixValue, Num, SolveSection, Status};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -269,7 +269,7 @@ impl Report {
     /// The readable report: the solve, the controllers and the conflict.
     pub fn render_text(&self) -> String {
         let t = &self.timings;
-        let times = SolveTimes {
+        let times = lmi_solver::Timings {
             compile_s: t.compile_s,
             solve_s: t.solve_s,
             retrieve_s: t.retrieve_s,

@@ -412,26 +412,6 @@ pub struct SolveSection {
     pub notes: Vec<String>,
 }
 
-/// Seconds of the solver's stages (summed over every attempt).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SolveTimes {
-    pub compile_s: f64,
-    pub solve_s: f64,
-    pub retrieve_s: f64,
-    pub verify_s: f64,
-}
-
-impl From<crate::Timings> for SolveTimes {
-    fn from(t: crate::Timings) -> SolveTimes {
-        SolveTimes {
-            compile_s: t.compile_s,
-            solve_s: t.solve_s,
-            retrieve_s: t.retrieve_s,
-            verify_s: t.verify_s,
-        }
-    }
-}
-
 /// Per-cone size of the certificate `z` (largest |zᵣ| over the cone's rows), for
 /// naming the constraints an infeasibility certificate rests on.
 fn certificate_weights(outcome: &Outcome) -> Vec<CertificateWeight> {
@@ -725,7 +705,7 @@ impl SolveSection {
 
     /// The readable report of the solve: `file`, the run's `status` (decided by the
     /// caller, see [`Status`]) and the solver's stage times.
-    pub fn render_text(&self, file: &str, status: Status, t: &SolveTimes) -> String {
+    pub fn render_text(&self, file: &str, status: Status, t: &crate::Timings) -> String {
         let mut out = String::new();
         let s = &self.solver;
         let _ = writeln!(out, "file: {file}");
@@ -783,7 +763,7 @@ impl SolveSection {
             );
         }
         if let Some(c) = &s.certificate {
-            certificate_text(&mut out, c, self.point_checked);
+            certificate_text(&mut out, c);
         }
         let _ = writeln!(out, "\nconstraints:");
         for c in &self.constraints {
@@ -888,7 +868,7 @@ fn constraint_text(out: &mut String, c: &ConstraintReport) {
     );
 }
 
-fn certificate_text(out: &mut String, c: &CertificateReport, _point: bool) {
+fn certificate_text(out: &mut String, c: &CertificateReport) {
     let f = |x: Option<Num>| fmt_report(x.map_or(f64::NAN, |n| n.0));
     match c.kind {
         CertificateKind::PrimalInfeasible => {
@@ -979,7 +959,7 @@ pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
     SolveSection::new(problem, outcome).render_text(
         &problem.file,
         Status::of(outcome),
-        &outcome.timings.into(),
+        &outcome.timings,
     )
 }
 
