@@ -311,3 +311,33 @@ fn a_closed_stdout_pipe_is_not_a_panic() {
     assert_eq!(out.status.code(), Some(141), "{err}");
     assert!(err.trim().is_empty(), "a closed pipe prints nothing: {err}");
 }
+
+/// `--range 1...3` is ambiguous (it split as 1 and .3 and bisected over 1..0.3): a
+/// usage error naming the expected form, before any solve.
+#[test]
+fn a_range_with_three_dots_is_a_usage_error() {
+    for range in ["1...3", "1. ..3", "1.. .3"] {
+        let (code, stdout, err) = lmi(&[
+            "bisect",
+            "tests/data/decay.lmi",
+            "--param",
+            "alpha",
+            "--range",
+            range,
+        ]);
+        assert_eq!(code, 2, "{range}: {err}");
+        assert!(err.contains("expected LO..HI"), "{err}");
+        assert!(stdout.is_empty(), "{stdout}");
+    }
+    let (code, _, err) = lmi(&[
+        "bisect",
+        "tests/data/decay.lmi",
+        "--param",
+        "alpha",
+        "--range",
+        "0.5..1.5",
+        "--tol",
+        "0.1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+}

@@ -11,9 +11,12 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
+    // `1...3` splits as `1` and `.3`: a third dot makes the range ambiguous, an error
+    // rather than a silent 1..0.3.
     let range = a
         .range
         .split_once("..")
+        .filter(|(l, h)| !h.trim_start().starts_with('.') && !l.trim_end().ends_with('.'))
         .and_then(|(l, h)| Some((l.trim().parse::<f64>().ok()?, h.trim().parse::<f64>().ok()?)));
     let Some((lo, hi)) = range.filter(|(l, h)| l.is_finite() && h.is_finite() && l != h) else {
         eprintln!(
