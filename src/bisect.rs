@@ -194,7 +194,8 @@ pub fn bisect(r: &BisectRequest<'_>) -> Result<Bisection, String> {
         if (feas - infeas).abs() <= tol * feas.abs().max(infeas.abs()).max(1.0) {
             break;
         }
-        let mid = 0.5 * (feas + infeas);
+        // Halves first: `0.5 * (a + b)` overflows to inf for ends above ~9e307.
+        let mid = 0.5 * feas + 0.5 * infeas;
         let p = probe(r, mid)?;
         b.probes.push(p.clone());
         match p.side {

@@ -95,6 +95,32 @@ pub fn write_stdout(contents: &str) -> Result<(), OutputError> {
     }
 }
 
+/// Checks, before any work, that `path` can be written by [`write_atomic`]: `-`, or a
+/// file in an existing directory (so that a `--json` into a missing directory fails
+/// at once, not after the whole solve).
+pub fn check_output_path(path: &str) -> Result<(), OutputError> {
+    if path == "-" {
+        return Ok(());
+    }
+    let p = std::path::Path::new(path);
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => std::path::Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(OutputError::Failed(format!(
+            "cannot write `{path}`: the directory `{}` does not exist",
+            dir.display()
+        )));
+    }
+    if p.is_dir() {
+        return Err(OutputError::Failed(format!(
+            "cannot write `{path}`: it is a directory"
+        )));
+    }
+    Ok(())
+}
+
 pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
     use std::io::Write;
     if path == "-" {

@@ -341,3 +341,35 @@ fn a_range_with_three_dots_is_a_usage_error() {
     ]);
     assert_eq!(code, 0, "{err}");
 }
+
+/// A `--json` (or `-o`) into a missing directory fails at once, naming the directory,
+/// before the solve (it used to fail only after the whole solve), and writes nothing.
+#[test]
+fn an_output_into_a_missing_directory_fails_before_the_work() {
+    let missing = tmp("no-such-dir").join("out.json");
+    let m = missing.to_str().unwrap();
+    for args in [
+        vec!["solve", "specs/gms_servo.lmi", "--json", m],
+        vec!["compile", "specs/tour.lmi", "--emit", "ir", "-o", m],
+        vec![
+            "bisect",
+            "tests/data/decay.lmi",
+            "--param",
+            "alpha",
+            "--range",
+            "0..5",
+            "--json",
+            m,
+        ],
+    ] {
+        let (code, stdout, err) = lmi(&args);
+        assert_eq!(code, 1, "{args:?}: {err}");
+        assert!(err.contains("does not exist"), "{err}");
+        // No report was printed: the run stopped before solving.
+        assert!(
+            !stdout.contains("status:") && !stdout.contains("bisection"),
+            "{stdout}"
+        );
+        assert!(!missing.exists());
+    }
+}

@@ -13,6 +13,9 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
     };
     // `1...3` splits as `1` and `.3`: a third dot makes the range ambiguous, an error
     // rather than a silent 1..0.3.
+    if let Some(Err(e)) = a.json.as_deref().map(lmi::check_output_path) {
+        return e.report();
+    }
     let range = a
         .range
         .split_once("..")

@@ -11,6 +11,9 @@ pub fn cmd_compile(
     output: Option<&str>,
     options: &[String],
 ) -> Result<(), ExitCode> {
+    if let Some(out) = output {
+        lmi::check_output_path(out).map_err(|e| e.report())?;
+    }
     let c = load(spec)?;
     let p = c.problem.as_ref().expect("no errors");
     let text = match emit {

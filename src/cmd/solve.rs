@@ -13,6 +13,9 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
+    if let Some(Err(e)) = a.json.as_deref().map(lmi::check_output_path) {
+        return e.report();
+    }
     let mut options = a.options.clone();
     if a.verbose {
         options.push("verbose=true".into());
