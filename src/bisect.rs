@@ -110,7 +110,7 @@ fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
                 "solved but not verified".to_string()
             } else {
                 // "infeasible" only when proved; otherwise what the certificate shows.
-                lmi_solver::report::Status::of(&run.outcome)
+                lmi_solver::report::status_of(&run.outcome)
                     .as_str()
                     .to_string()
             };

@@ -50,7 +50,7 @@ impl Run {
     /// controller did not. The report ([`crate::report::Report`]) and the exit code
     /// follow from it.
     pub fn status(&self) -> Status {
-        match Status::of(&self.outcome) {
+        match lmi_solver::report::status_of(&self.outcome) {
             Status::Solved if !self.controllers.verified() => Status::ControllerNotVerified,
             s => s,
         }

@@ -197,7 +197,9 @@ fn controller_entries(r: &ControllerReport) -> BTreeMap<String, ControllerEntry>
                     recovery_error: err,
                     eigenvalues: eigs,
                 },
-                Err(e) => ControllerEntry::Failed { error: e.clone() },
+                Err(e) => ControllerEntry::Failed {
+                    error: e.to_string(),
+                },
             };
             (s.name.clone(), entry)
         })

@@ -47,11 +47,11 @@ fn charpoly(a: &Mat) -> Vec<f64> {
     let mut mk = Mat::zeros(n, n);
     for k in 1..=n {
         // M_k = A M_{k-1} + c_{n-k+1} I,  c_{n-k} = -tr(A M_k) / k.
-        let am = a.matmul(&mk);
+        let am = a.matmul(&mk).unwrap();
         mk = Mat::from_fn(n, n, |i, j| {
             am.get(i, j) + if i == j { c[n - k + 1] } else { 0.0 }
         });
-        let amk = a.matmul(&mk);
+        let amk = a.matmul(&mk).unwrap();
         let tr: f64 = (0..n).map(|i| amk.get(i, i)).sum();
         c[n - k] = -tr / k as f64;
     }
@@ -216,9 +216,9 @@ fn feasible_variant_is_verified_and_tracks_on_the_nonlinear_plant() {
     //    A~ = [A + B Dc C, B Cc; Bc C, Ac] (Proposition 1).
     let (a, bm, c) = (param(&run, "A"), param(&run, "B"), param(&run, "C"));
     let (ac, bc, cc, dc) = (mat(&k.ac), mat(&k.bc), mat(&k.cc), mat(&k.dc));
-    let tl = a.zip(&bm.matmul(&dc).matmul(&c), |x, y| x + y);
-    let tr = bm.matmul(&cc);
-    let bl = bc.matmul(&c);
+    let tl = a.zip(&bm.matmul(&dc).unwrap().matmul(&c).unwrap(), |x, y| x + y);
+    let tr = bm.matmul(&cc).unwrap();
+    let bl = bc.matmul(&c).unwrap();
     let at = Mat::from_fn(4, 4, |i, j| match (i < 2, j < 2) {
         (true, true) => tl.get(i, j),
         (true, false) => tr.get(i, j - 2),

@@ -4,14 +4,14 @@
 
 use faer::{Mat, Side};
 
-use crate::matrix::{Matrix, NumError, require_finite, require_square};
+use crate::matrix::{Matrix, NumError, require_finite, require_square, to_faer};
 
 /// Eigenvalues of a square matrix as `(re, im)`, sorted by real part, then by
 /// imaginary part (a conjugate pair appears as `(x, -y)`, `(x, y)`).
 pub fn eigenvalues(a: &Matrix) -> Result<Vec<(f64, f64)>, NumError> {
     require_square(a, "A")?;
     require_finite(a, "A")?;
-    let mut ev = eig_faer(&a.to_faer(), "A")?;
+    let mut ev = eig_faer(&to_faer(a), "A")?;
     sort_eigs(&mut ev);
     Ok(ev)
 }
@@ -46,7 +46,7 @@ pub fn min_eig_sym(m: &Matrix) -> Result<f64, NumError> {
     if m.rows == 0 {
         return Ok(f64::INFINITY);
     }
-    let s = m.symmetric_part()?.to_faer();
+    let s = to_faer(&m.symmetric_part()?);
     let ev = s
         .self_adjoint_eigenvalues(Side::Lower)
         .map_err(|_| NumError::Decomposition {

@@ -1,6 +1,6 @@
-//! lmi-control: controller recovery (Eq. (35)-(37)) and the numerics of the checks in
-//! original coordinates: dense matrices, eigenvalues and pole regions, H∞/H2 norms;
-//! depends on faer only.
+//! lmi-control: controller recovery (Eq. (35)-(37)) and every check in original
+//! coordinates, with their numerics (eigenvalues and pole regions, H∞/H2 norms);
+//! depends on the IR (lmi-ir) and faer only, not on the language or the solver.
 //!
 //! Modules, one job each:
 //! - [`matrix`]: [`Matrix`](matrix::Matrix), [`NumError`](matrix::NumError), shape
@@ -9,17 +9,31 @@
 //!   pole [`Region`](eigen::Region)s and their margins, damping ratios;
 //! - [`norms`]: frequency responses, the H∞ norm, Lyapunov equations, Gramians, the
 //!   H2 norm;
-//! - [`synthesis`]: controller recovery from the solved change-of-variables matrices.
+//! - [`synthesis`]: controller recovery from the solved change-of-variables matrices;
+//! - [`recover`]: the controller of one `synth` declaration of the IR, typed errors
+//!   ([`recover::RecoveryError`]);
+//! - [`check`]: the stage entry, [`check::recover_and_check`]: every constraint checked
+//!   in original coordinates, the verdicts and the [`check::ControllerReport`];
+//! - [`closed_loop`]: the closed-loop test of each construct (exhaustive on
+//!   `lmi_ir::ir::Construct`);
+//! - [`congruence`]: which constraints the congruence of Eq. (35) carries;
+//! - [`verdict`]: one check's outcome and the rules that judge it.
 //!
 //! [`systems`] gathers `matrix`, `eigen` and `norms` under one path
-//! (`lmi_control::systems::X`). The conversions from and to the IR's matrices live in
-//! the driver (`src/controller.rs`), so this crate knows neither lmi-dsl nor
+//! (`lmi_control::systems::X`). The matrix type is the IR's ([`matrix::Matrix`] is
+//! `lmi_ir::Matrix`). The spec is re-read through `lmi_ir::reading::Reread`, which
+//! the driver implements with a parsed model, so this crate knows neither lmi-dsl nor
 //! lmi-solver.
 
+pub mod check;
+mod closed_loop;
+mod congruence;
 pub mod eigen;
 pub mod matrix;
 pub mod norms;
+pub mod recover;
 pub mod synthesis;
+pub mod verdict;
 
 /// systems: state-space analysis in original coordinates, independent of the LMIs.
 ///
@@ -28,8 +42,7 @@ pub mod synthesis;
 /// certificates: eigenvalues and LMI-region margins, the H∞ norm by the
 /// Bruinsma-Steinbuch Hamiltonian iteration, the H2 norm from a Lyapunov equation,
 /// the smallest eigenvalue of a symmetric matrix and 2-norm condition numbers.
-/// Input: dense row-major [`Matrix`](crate::matrix::Matrix) values (built directly; the driver,
-/// `src/controller.rs`, converts the IR's matrices). Output: plain numbers and small
+/// Input: dense row-major [`Matrix`](crate::matrix::Matrix) values (the IR's matrix type). Output: plain numbers and small
 /// result structs; every failure (wrong shape, non-finite entry, non-Hurwitz state
 /// matrix, failed decomposition) is a [`NumError`](crate::matrix::NumError), never a panic. Invariant: the same
 /// input gives the same output bits (no randomness; results are sorted where an order

@@ -6,7 +6,9 @@ use faer::linalg::solvers::{DenseSolveCore, Solve};
 use faer::{Mat, c64};
 
 use crate::eigen::eig_faer;
-use crate::matrix::{Matrix, NumError, require_finite, require_shape, require_square, shape_str};
+use crate::matrix::{
+    Matrix, NumError, from_faer, require_finite, require_shape, require_square, shape_str, to_faer,
+};
 
 /// Shape checks for a state-space system (A, B, C, D) or (A, B, C) when `d` is
 /// `None`; returns (n, nu, ny).
@@ -117,19 +119,10 @@ pub fn freq_response(
     omega: f64,
 ) -> Result<(Matrix, Matrix), NumError> {
     check_system(a, b, c, Some(d))?;
-    let g = freq_response_faer(
-        &a.to_faer(),
-        &b.to_faer(),
-        &c.to_faer(),
-        &d.to_faer(),
-        omega,
-    )?;
+    let g = freq_response_faer(&to_faer(a), &to_faer(b), &to_faer(c), &to_faer(d), omega)?;
     let re = Mat::<f64>::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)].re);
     let im = Mat::<f64>::from_fn(g.nrows(), g.ncols(), |i, j| g[(i, j)].im);
-    Ok((
-        Matrix::from_faer(re.as_ref()),
-        Matrix::from_faer(im.as_ref()),
-    ))
+    Ok((from_faer(re.as_ref()), from_faer(im.as_ref())))
 }
 
 /// Largest singular value of G(jω) (0 when G has no inputs or no outputs).
@@ -141,13 +134,7 @@ pub fn sigma_max_at(
     omega: f64,
 ) -> Result<f64, NumError> {
     check_system(a, b, c, Some(d))?;
-    sigma_max_faer(
-        &a.to_faer(),
-        &b.to_faer(),
-        &c.to_faer(),
-        &d.to_faer(),
-        omega,
-    )
+    sigma_max_faer(&to_faer(a), &to_faer(b), &to_faer(c), &to_faer(d), omega)
 }
 
 /// The result of [`hinf_norm`].
@@ -376,7 +363,7 @@ fn confirmed_frequencies(
 pub fn hinf_norm(a: &Matrix, b: &Matrix, c: &Matrix, d: &Matrix) -> Result<HinfNorm, NumError> {
     let (_, nu, ny) = check_system(a, b, c, Some(d))?;
     const METHOD: &str = "Bruinsma-Steinbuch two-step Hamiltonian iteration";
-    let (af, bf, cf, df) = (a.to_faer(), b.to_faer(), c.to_faer(), d.to_faer());
+    let (af, bf, cf, df) = (to_faer(a), to_faer(b), to_faer(c), to_faer(d));
     let poles = require_hurwitz(&af)?;
     let (af, bf, cf) = balance(&af, &bf, &cf);
     if nu == 0 || ny == 0 {
@@ -517,14 +504,14 @@ pub fn lyapunov(a: &Matrix, q: &Matrix) -> Result<Matrix, NumError> {
     require_shape(q, n, n, "Q")?;
     require_finite(a, "A")?;
     require_finite(q, "Q")?;
-    require_hurwitz(&a.to_faer())?;
+    require_hurwitz(&to_faer(a))?;
     let x = if n <= LYAP_KRONECKER_MAX {
         lyap_kronecker(a, q)
     } else {
         lyap_sign(a, q)?
     };
     require_finite(&x, "the Lyapunov solution")?;
-    x.symmetric_part()
+    Ok(x.symmetric_part()?)
 }
 
 pub(crate) fn lyap_kronecker(a: &Matrix, q: &Matrix) -> Matrix {
@@ -549,8 +536,8 @@ pub(crate) fn lyap_kronecker(a: &Matrix, q: &Matrix) -> Matrix {
 
 pub(crate) fn lyap_sign(a: &Matrix, q: &Matrix) -> Result<Matrix, NumError> {
     let n = a.rows;
-    let mut ak = a.to_faer();
-    let mut qk = q.to_faer();
+    let mut ak = to_faer(a);
+    let mut qk = to_faer(q);
     let id = Mat::<f64>::identity(n, n);
     let mut scaled = true;
     for _ in 0..SIGN_MAX_ITER {
@@ -578,7 +565,7 @@ pub(crate) fn lyap_sign(a: &Matrix, q: &Matrix) -> Result<Matrix, NumError> {
         }
         if change <= 1e-13 * size && !scaled {
             let x = 0.5 * &qk;
-            return Ok(Matrix::from_faer(x.as_ref()));
+            return Ok(from_faer(x.as_ref()));
         }
         if change <= 1e-10 * size {
             scaled = false;
@@ -639,7 +626,7 @@ mod tests {
     fn stable(rng: &mut Rng, n: usize) -> Matrix {
         let a = rng.mat(n, n);
         let s = spectral_abscissa(&a).unwrap();
-        a.sub(&Matrix::identity(n).scale(s + 0.5)).unwrap()
+        a.sub(&Matrix::eye(n).scale(s + 0.5)).unwrap()
     }
 
     #[test]

@@ -17,8 +17,8 @@ use faer::linalg::solvers::Solve;
 
 use crate::eigen::min_eig_sym;
 use crate::matrix::{
-    Matrix, NumError, cond, cond_from_sv, require_finite, require_shape, require_square,
-    singular_values,
+    Matrix, NumError, cond, cond_from_sv, from_faer, require_finite, require_shape, require_square,
+    singular_values, to_faer,
 };
 
 /// The plant of an output-feedback design, ẋ = A x + B u + …, y = C x + …
@@ -118,11 +118,11 @@ pub struct OutputFeedback {
 }
 
 fn mul(a: &Matrix, b: &Matrix) -> Result<Matrix, NumError> {
-    a.matmul(b)
+    Ok(a.matmul(b)?)
 }
 
 fn mul3(a: &Matrix, b: &Matrix, c: &Matrix) -> Result<Matrix, NumError> {
-    a.matmul(b)?.matmul(c)
+    Ok(a.matmul(b)?.matmul(c)?)
 }
 
 /// Scales row i of `m` by `s[i]`.
@@ -249,12 +249,12 @@ pub fn recover_output_feedback(
     let q = vars.q.symmetric_part()?;
 
     // Step 1: the balanced factorization of I − PQ.
-    let e = Matrix::identity(n).sub(&mul(&p, &q)?)?;
-    let svd = e.to_faer().svd().map_err(|_| NumError::Decomposition {
+    let e = Matrix::eye(n).sub(&mul(&p, &q)?)?;
+    let svd = to_faer(&e).svd().map_err(|_| NumError::Decomposition {
         what: "I - PQ".into(),
     })?;
-    let u = Matrix::from_faer(svd.U());
-    let v = Matrix::from_faer(svd.V());
+    let u = from_faer(svd.U());
+    let v = from_faer(svd.V());
     let sig: Vec<f64> = (0..n).map(|i| svd.S()[i]).collect();
     let (sigma_max, sigma_min) = match (sig.first(), sig.last()) {
         (Some(&hi), Some(&lo)) => (hi, lo),
@@ -360,7 +360,7 @@ pub fn closed_loop_a(plant: &Plant, k: &Controller) -> Result<Matrix, NumError> 
     let a11 = a.add(&mul3(b, &k.dc, c)?)?;
     let a12 = mul(b, &k.cc)?;
     let a21 = mul(&k.bc, c)?;
-    Matrix::from_blocks(&[&[&a11, &a12], &[&a21, &k.ac]])
+    Ok(Matrix::from_blocks(&[&[&a11, &a12], &[&a21, &k.ac]])?)
 }
 
 /// B̃ = [Bw + B Dc Dyw; Bc Dyw] for an input w entering as ẋ = … + Bw w,
@@ -376,7 +376,7 @@ pub fn closed_loop_b(
     require_shape(dyw, ny, bw.cols, "Dyw")?;
     let top = bw.add(&mul3(&plant.b, &k.dc, dyw)?)?;
     let bottom = mul(&k.bc, dyw)?;
-    Matrix::from_blocks(&[&[&top], &[&bottom]])
+    Ok(Matrix::from_blocks(&[&[&top], &[&bottom]])?)
 }
 
 /// C̃ = [Cz + Dzu Dc C, Dzu Cc] for an output z = Cz x + Dzu u + …
@@ -391,7 +391,7 @@ pub fn closed_loop_c(
     require_shape(dzu, cz.rows, nu, "Dzu")?;
     let left = cz.add(&mul3(dzu, &k.dc, &plant.c)?)?;
     let right = mul(dzu, &k.cc)?;
-    Matrix::from_blocks(&[&[&left, &right]])
+    Ok(Matrix::from_blocks(&[&[&left, &right]])?)
 }
 
 /// D̃ = Dzw + Dzu Dc Dyw.
@@ -403,7 +403,7 @@ pub fn closed_loop_d(
 ) -> Result<Matrix, NumError> {
     require_shape(dzu, dzw.rows, k.dc.rows, "Dzu")?;
     require_shape(dyw, k.dc.cols, dzw.cols, "Dyw")?;
-    dzw.add(&mul3(dzu, &k.dc, dyw)?)
+    Ok(dzw.add(&mul3(dzu, &k.dc, dyw)?)?)
 }
 
 /// The result of [`recover_state_feedback`].
@@ -424,15 +424,14 @@ pub fn recover_state_feedback(y: &Matrix, w: &Matrix) -> Result<StateFeedback, N
     require_finite(y, "Y")?;
     require_finite(w, "W")?;
     let ys = y.symmetric_part()?;
-    let llt = ys
-        .to_faer()
+    let llt = to_faer(&ys)
         .llt(Side::Lower)
         .map_err(|_| NumError::NotPositiveDefinite {
             what: "Y".into(),
             min_eig: min_eig_sym(&ys).unwrap_or(f64::NAN),
         })?;
-    let kt = llt.solve(w.transpose().to_faer());
-    let k = Matrix::from_faer(kt.as_ref()).transpose();
+    let kt = llt.solve(to_faer(&w.transpose()));
+    let k = from_faer(kt.as_ref()).transpose();
     require_finite(&k, "K = W inv(Y)")?;
     let s = singular_values(&ys)?;
     Ok(StateFeedback {

@@ -36,7 +36,7 @@ impl Draw for Rng {
         let g = self.mat(n, n);
         g.matmul(&g.transpose())
             .unwrap()
-            .add(&Matrix::identity(n).scale(shift))
+            .add(&Matrix::eye(n).scale(shift))
             .unwrap()
     }
 }
@@ -44,7 +44,7 @@ impl Draw for Rng {
 /// Gauss-Jordan inverse with partial pivoting (test-only, independent of faer).
 fn inverse(a: &Matrix) -> Matrix {
     let n = a.rows;
-    let mut w = Matrix::from_blocks(&[&[a, &Matrix::identity(n)]]).unwrap();
+    let mut w = Matrix::from_blocks(&[&[a, &Matrix::eye(n)]]).unwrap();
     let c = 2 * n;
     for k in 0..n {
         let p = (k..n)
@@ -187,7 +187,7 @@ fn check_recovery(case: &Case, tol: f64) {
 
     // Eq. (36) and the balanced conditioning.
     let (p, q) = (&v.p, &v.q);
-    let i_pq = Matrix::identity(n).sub(&mm(p, q)).unwrap();
+    let i_pq = Matrix::eye(n).sub(&mm(p, q)).unwrap();
     let mnt = mm(&out.m, &out.n.transpose());
     assert!(max_dev(&mnt, &i_pq) <= 1e-12 * i_pq.max_abs().max(1.0));
     let k_e = cond(&i_pq).unwrap();
@@ -198,13 +198,12 @@ fn check_recovery(case: &Case, tol: f64) {
     // The identities that define the change of variables, on the recovered P̃, N, Ã.
     let pt = &out.p_tilde;
     let pi1 = Matrix::from_blocks(&[
-        &[q, &Matrix::identity(n)],
+        &[q, &Matrix::eye(n)],
         &[&out.n.transpose(), &Matrix::zeros(n, n)],
     ])
     .unwrap();
     let lhs1 = mm(&mm(&pi1.transpose(), pt), &pi1);
-    let rhs1 =
-        Matrix::from_blocks(&[&[q, &Matrix::identity(n)], &[&Matrix::identity(n), p]]).unwrap();
+    let rhs1 = Matrix::from_blocks(&[&[q, &Matrix::eye(n)], &[&Matrix::eye(n), p]]).unwrap();
     assert!(max_dev(&lhs1, &rhs1) <= tol * rhs1.max_abs(), "{lhs1:?}");
     let (a, b, c) = (&plant.a, &plant.b, &plant.c);
     let lhs2 = mm(&mm(&mm(&pi1.transpose(), pt), &at2), &pi1);
@@ -219,7 +218,7 @@ fn check_recovery(case: &Case, tol: f64) {
 
     // P̃ P̃⁻¹ = I for the recovered blocks: P̃ [Q; Nᵀ] = [I; 0].
     let col = Matrix::from_blocks(&[&[q], &[&out.n.transpose()]]).unwrap();
-    let e = Matrix::from_blocks(&[&[&Matrix::identity(n)], &[&Matrix::zeros(n, n)]]).unwrap();
+    let e = Matrix::from_blocks(&[&[&Matrix::eye(n)], &[&Matrix::zeros(n, n)]]).unwrap();
     assert!(max_dev(&mm(pt, &col), &e) <= tol);
     assert!(out.p_tilde_min_eig > 0.0);
     assert!((out.p_tilde_min_eig / min_eig_sym(pt).unwrap() - 1.0).abs() < 1e-12);
@@ -268,7 +267,7 @@ fn recovery_for_the_servo_plant_keeps_the_lyapunov_certificate() {
     };
     let at = a_tilde(&plant, &k);
     assert!(eigenvalues(&at).unwrap().iter().all(|e| e.0 < 0.0));
-    let p_tilde = lyapunov(&at.transpose(), &Matrix::identity(4)).unwrap();
+    let p_tilde = lyapunov(&at.transpose(), &Matrix::eye(4)).unwrap();
     let case = forward(plant, k, p_tilde);
     check_recovery(&case, 1e-8);
     // The certificate holds in original coordinates for the recovered controller.
@@ -325,13 +324,13 @@ fn nearly_singular_i_minus_pq_is_reported() {
 #[test]
 fn recovery_rejects_bad_shapes() {
     let plant = Plant {
-        a: Matrix::identity(2),
+        a: Matrix::eye(2),
         b: Matrix::zeros(2, 1),
         c: Matrix::zeros(1, 2),
     };
     let vars = OutfbVariables {
-        p: Matrix::identity(2),
-        q: Matrix::identity(2).scale(2.0),
+        p: Matrix::eye(2),
+        q: Matrix::eye(2).scale(2.0),
         ah: Matrix::zeros(2, 2),
         bh: Matrix::zeros(2, 2), // should be 2 x 1
         ch: Matrix::zeros(1, 2),

@@ -318,7 +318,7 @@ fn h2_matches_frequency_domain_quadrature() {
             .unwrap()
             .iter()
             .fold(f64::NEG_INFINITY, |x, e| x.max(e.0));
-        let a = a0.sub(&Matrix::identity(n).scale(shift + 1.0)).unwrap();
+        let a = a0.sub(&Matrix::eye(n).scale(shift + 1.0)).unwrap();
         let b = rng.mat(n, 2);
         let c = rng.mat(3, n);
         let h2 = h2_norm(&a, &b, &c).unwrap();

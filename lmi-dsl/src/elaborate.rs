@@ -163,15 +163,7 @@ impl Dropped {
     }
 }
 
-/// The arguments of a construct (`disk(X, PA, c, r)`, `hinf(...)`, …) at the top of an
-/// `lmi` statement, evaluated in original coordinates (see `crate::reinterpret`);
-/// `None` for an argument that cannot be expressed there.
-#[derive(Clone, Debug)]
-pub struct ConstructCall {
-    pub constraint: String,
-    pub kind: ir::Construct,
-    pub args: Vec<Option<Mat>>,
-}
+pub use lmi_ir::reading::ConstructCall;
 
 /// Options of the reinterpretation mode: names bound before elaboration (the recovered
 /// controller matrices), and the variables of `synth` declarations made unusable.

@@ -92,24 +92,7 @@ pub fn analysis_problem(
     Model::parse(name, text).analysis_problem(params, x, synths)
 }
 
-/// What a spec means in original coordinates, once controllers have been recovered.
-pub struct Reinterpreted {
-    /// Each constraint's matrix `lhs − rhs` in original coordinates, by name; `None`
-    /// when the constraint uses a transformed variable directly (it has no meaning
-    /// there) or cannot be evaluated.
-    pub constraints: Vec<(String, Option<affine::Mat>)>,
-    /// The numeric arguments of every construct call (in the frame asked for).
-    pub constructs: Vec<elaborate::ConstructCall>,
-}
-
-/// The recovered values of one `synth` declaration, by role (`Ac`, `Bc`, `Cc`, `Dc`,
-/// `Pt` for outfb; `K`, `Y` for statefb; `K`, `p` for pgain), plus `T` for
-/// [`synth::Frame::Congruence`].
-#[derive(Clone, Debug)]
-pub struct SynthValues {
-    pub name: String,
-    pub values: Vec<(String, affine::Mat)>,
-}
+pub use lmi_ir::reading::{Reinterpreted, SynthValues};
 
 /// One-shot form of [`Model::reinterpret`].
 pub fn reinterpret(

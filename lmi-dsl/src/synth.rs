@@ -73,33 +73,7 @@ pub fn template(kind: &str) -> Option<&'static SynthTemplate> {
     TEMPLATES.iter().find(|t| t.kind == kind)
 }
 
-/// How a spec is re-read in original coordinates once a controller has been recovered
-/// (see `crate::reinterpret`): the transformed quantities `K.X`, `K.A`, `K.B(.)`, …
-/// are replaced by their meaning in the original coordinates.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Frame {
-    /// The Lyapunov matrix becomes the identity: `K.X` is `I`, `K.A` the closed-loop
-    /// matrix Ã, `K.B(.)`/`K.C(.)`/`K.D(.)` the closed-loop B̃, C̃, D̃ of a channel. A
-    /// construct `hinf(K.A, K.B(..), K.C(..), K.D(..), g)` then names the closed-loop
-    /// system whose H∞ norm must be below g.
-    System,
-    /// The Lyapunov matrix is the recovered one: `K.X` is P̃, `K.A` is P̃Ã, `K.B(.)` is
-    /// P̃B̃ — every constraint becomes the original (bilinear) matrix inequality in the
-    /// recovered controller, e.g. (23) and (28)-(33) of the paper.
-    Lyapunov,
-    /// The Lyapunov frame seen through a congruence T (the name `K.__T`, bound by the
-    /// caller; outfb only, the other kinds read as in [`Frame::Lyapunov`]): `K.X` is
-    /// TᵀP̃T, `K.A` is TᵀP̃ÃT, `K.B(.)` is TᵀP̃B̃, `K.C(.)` is C̃T, `K.D(.)` is D̃. T = Π₁
-    /// gives the transformed quantities of Eq. (35) back and T = I the Lyapunov frame;
-    /// comparing the two tells whether a constraint is carried by the congruence.
-    Congruence,
-    /// The analysis of the recovered controller: as [`Frame::Lyapunov`], but the
-    /// Lyapunov matrix is a fresh variable (`K__Pt`, `K__Y`, `K__p`) instead of the
-    /// recovered one. With the controller fixed, every constraint is then an LMI in that
-    /// variable, and solving it asks whether the controller the user gets satisfies
-    /// the constraints with SOME Lyapunov matrix.
-    Analysis,
-}
+pub use lmi_ir::reading::Frame;
 
 /// The text of a synth kind in original coordinates. The recovered matrices are the
 /// names `K.__Ac`, `K.__Bc`, `K.__Cc`, `K.__Dc`, `K.__Pt` (outfb), `K.__K`, `K.__Y`

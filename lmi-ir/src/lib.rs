@@ -8,7 +8,10 @@
 //!   language's checker and the solver's settings both read;
 //! - [`numfmt`]: the number formats, each for one purpose;
 //! - [`builder`]: a public builder of `LmiProblem` values without the language;
-//! - [`text`]: the one readable text of the IR (`lmi-ir/2`).
+//! - [`text`]: the one readable text of the IR (`lmi-ir/2`);
+//! - [`status`]: the verdict of a run in one word and its exit code;
+//! - [`reading`]: the spec re-read in original coordinates, as the controller checks
+//!   ask the language for it ([`reading::Reread`]).
 //!
 //! `lmi-dsl` produces these types and re-exports the modules under their old paths
 //! (`lmi_dsl::ir`, `lmi_dsl::numfmt`, `lmi_dsl::builtins::OPTIONS`); `lmi-solver`
@@ -19,6 +22,8 @@ pub mod ir;
 pub mod matrix;
 pub mod numfmt;
 pub mod options;
+pub mod reading;
+pub mod status;
 pub mod text;
 
 pub use matrix::Matrix;

@@ -109,76 +109,28 @@ impl MatrixValue {
     }
 }
 
-/// The verdict of a whole run, one word each, so that it never contradicts
-/// `verified`: `solved` exactly when verified; `infeasible` only with an exactly
-/// checked certificate, otherwise what the certificate does show
-/// (`infeasible_with_margin`, `no_point_within`, `infeasible_unproven`; see
-/// [`crate::certificate::Claim`]); `failed` when the solver claims a solution that does
-/// not verify, or fails; `controller_not_verified` (set by the driver) when the point
-/// verified but a recovered controller did not.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum Status {
-    Solved,
-    Infeasible,
-    Unbounded,
-    Failed,
-    InfeasibleWithMargin,
-    NoPointWithin,
-    InfeasibleUnproven,
-    ControllerNotVerified,
-}
+pub use lmi_ir::status::Status;
 
-impl Status {
-    /// The status of a solve alone ([`Status::ControllerNotVerified`] is the driver's).
-    pub fn of(outcome: &Outcome) -> Status {
-        if outcome.verified() {
-            return Status::Solved;
-        }
-        match outcome.status().class() {
-            StatusClass::Infeasible => match outcome.certificate_check.as_ref().map(|c| c.claim) {
-                Some(Claim::Infeasible) => Status::Infeasible,
-                Some(Claim::InfeasibleWithMargin) => Status::InfeasibleWithMargin,
-                Some(Claim::NoPointWithin) => Status::NoPointWithin,
-                _ => Status::InfeasibleUnproven,
-            },
-            StatusClass::Solved | StatusClass::Failed => Status::Failed,
-            StatusClass::Unbounded => Status::Unbounded,
-        }
+/// The status of a solve alone ([`Status::ControllerNotVerified`] is the driver's).
+pub fn status_of(outcome: &Outcome) -> Status {
+    if outcome.verified() {
+        return Status::Solved;
     }
-
-    /// The process exit code: `0` solved and verified; `3` infeasible, proved by an
-    /// exactly checked certificate; `4` everything else: not verified, unbounded, a
-    /// solver failure, an "infeasible" whose certificate only shows a bound
-    /// (`no_point_within`) or holds with the strict margins only
-    /// (`infeasible_with_margin`: the strict problem the spec states is not decided).
-    /// (`1` input errors and `2` usage errors belong to the CLI.)
-    pub fn exit_code(self) -> i32 {
-        match self {
-            Status::Solved => 0,
-            Status::Infeasible => 3,
-            _ => 4,
-        }
-    }
-
-    /// The word of the reports (`status` in JSON, `status:` in text).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Solved => "solved",
-            Status::Infeasible => "infeasible",
-            Status::Unbounded => "unbounded",
-            Status::Failed => "failed",
-            Status::InfeasibleWithMargin => "infeasible_with_margin",
-            Status::NoPointWithin => "no_point_within",
-            Status::InfeasibleUnproven => "infeasible_unproven",
-            Status::ControllerNotVerified => "controller_not_verified",
-        }
+    match outcome.status().class() {
+        StatusClass::Infeasible => match outcome.certificate_check.as_ref().map(|c| c.claim) {
+            Some(Claim::Infeasible) => Status::Infeasible,
+            Some(Claim::InfeasibleWithMargin) => Status::InfeasibleWithMargin,
+            Some(Claim::NoPointWithin) => Status::NoPointWithin,
+            _ => Status::InfeasibleUnproven,
+        },
+        StatusClass::Solved | StatusClass::Failed => Status::Failed,
+        StatusClass::Unbounded => Status::Unbounded,
     }
 }
 
-/// The exit code of a solve alone ([`Status::of`], [`Status::exit_code`]).
+/// The exit code of a solve alone ([`status_of`], [`Status::exit_code`]).
 pub fn exit_code(outcome: &Outcome) -> i32 {
-    Status::of(outcome).exit_code()
+    status_of(outcome).exit_code()
 }
 
 /// The verdict word of one original constraint.
@@ -958,7 +910,7 @@ fn certificate_text(out: &mut String, c: &CertificateReport) {
 pub fn report_text(problem: &LmiProblem, outcome: &Outcome) -> String {
     SolveSection::new(problem, outcome).render_text(
         &problem.file,
-        Status::of(outcome),
+        status_of(outcome),
         &outcome.timings,
     )
 }

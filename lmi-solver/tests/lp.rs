@@ -13,7 +13,7 @@ use lmi_solver::{Outcome, SolverSettings, Status, exit_code, report_text, run};
 /// driver's report flattens the same section under its own verdict).
 fn report_json(p: &lmi_dsl::ir::LmiProblem, o: &Outcome) -> serde_json::Value {
     let mut v = serde_json::to_value(SolveSection::new(p, o)).unwrap();
-    v["status"] = serde_json::to_value(lmi_solver::report::Status::of(o)).unwrap();
+    v["status"] = serde_json::to_value(lmi_solver::report::status_of(o)).unwrap();
     v["verified"] = o.verified().into();
     v
 }

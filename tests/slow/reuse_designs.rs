@@ -579,7 +579,7 @@ fn measure(design: Design, name: &str, v: &Value, reference: f64) -> Measured {
     }
     for s in &c.synths {
         if let Err(e) = &s.recovered {
-            evidence.push(e.clone());
+            evidence.push(e.to_string());
         }
     }
     if centring.skipped.is_none() && !centring.adopted {

@@ -284,7 +284,10 @@ impl<'a> Elab<'a> {
                     return Value::Error;
                 }
                 match (a, b) {
-                    (Value::Const(x), Value::Const(y)) => Value::Const(x.matmul(&y)),
+                    // The shapes were checked above: a mismatch cannot reach here.
+                    (Value::Const(x), Value::Const(y)) => {
+                        x.matmul(&y).map_or(Value::Error, Value::Const)
+                    }
                     (Value::Const(x), Value::Aff(y)) => {
                         Value::Aff(y.left_mul(&x, &mut self.spa)).norm()
                     }
@@ -433,7 +436,11 @@ impl<'a> Elab<'a> {
             {
                 let mut acc = Mat::eye(m.rows);
                 for _ in 0..(k as usize) {
-                    acc = acc.matmul(&m);
+                    acc = match acc.matmul(&m) {
+                        Ok(p) => p,
+                        // Square, checked by the guard.
+                        Err(_) => return Value::Error,
+                    };
                 }
                 Value::Const(acc)
             }
