@@ -22,7 +22,7 @@ use crate::pipeline::{self, StageTimes};
 
 /// Version tag of the JSON report; bumped whenever its schema changes (a test holds
 /// the schema's fingerprint for each format).
-pub const REPORT_FORMAT: &str = "lmi-report/2";
+pub const REPORT_FORMAT: &str = "lmi-report/3";
 
 /// The report of one `lmi solve --json`: the verdict, the solve and its verification,
 /// the recovered controllers and their checks, and the conflict of an infeasible
@@ -30,7 +30,7 @@ pub const REPORT_FORMAT: &str = "lmi-report/2";
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[schemars(title = "lmi-report")]
 pub struct Report {
-    /// `lmi-report/2`.
+    /// `lmi-report/3`.
     pub format: String,
     pub file: String,
     /// The verdict of the whole run (solve, verification and controllers).

@@ -65,7 +65,7 @@ fn solve_writes_the_json_report() {
     assert!(stdout.contains("verified: yes"));
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert_eq!(v["format"], "lmi-report/2");
+    assert_eq!(v["format"], "lmi-report/3");
     assert_eq!(v["status"], "solved");
     assert_eq!(v["verified"], true);
     assert_eq!(v["exit_code"], 0);

@@ -17,6 +17,9 @@ fn fingerprint(text: &str) -> u64 {
 /// (old formats stay listed, so a format never names two schemas).
 const FORMATS: &[(&str, u64)] = &[
     ("lmi-report/2", 0xa8f4fc50fe3eac02),
+    // The strategy section typed (no pre-rendered `lines`), centring status and
+    // iterations; Status documented from lmi-ir.
+    ("lmi-report/3", 0xdaeda8e2399c621e),
     ("lmi-bisect/1", 0xb56feed48c0f5e92),
 ];
 

@@ -95,7 +95,7 @@ use lmi_ir::status::Status;
 
 use crate::closed_loop::construct_checks;
 use crate::congruence::{build_s, congruence, congruent2};
-use crate::matrix::Matrix;
+use crate::matrix::{Matrix, NumError};
 use crate::recover::{RecoveryError, UNIT_ROUNDOFF, recover};
 use crate::systems;
 
@@ -234,12 +234,10 @@ fn at_point(c: &ir::Constraint, x: &[f64]) -> (Matrix, Matrix) {
 }
 
 /// The smallest eigenvalue of ±m (the sign of `relation`) over its largest entry.
-fn normalised_margin(relation: Relation, m: &Matrix) -> Result<f64, String> {
+fn normalised_margin(relation: Relation, m: &Matrix) -> Result<f64, NumError> {
     let sign = if relation == Relation::Psd { 1.0 } else { -1.0 };
     let scale = m.max_abs().max(f64::MIN_POSITIVE);
-    systems::min_eig_sym(&m.scale(sign))
-        .map(|e| e / scale)
-        .map_err(|e| e.to_string())
+    systems::min_eig_sym(&m.scale(sign)).map(|e| e / scale)
 }
 
 /// Everything the check of one constraint in original coordinates needs.
@@ -347,7 +345,7 @@ fn lyapunov_check(i: &Inputs) -> Check {
                         "eigenvalues of the original matrix with the recovered controller and Lyapunov matrix; bound = tolerance from the measured recovery error",
                     )
                 }
-                Err(e) => failed(&c.name, what, &e),
+                Err(e) => failed(&c.name, what, &e.to_string()),
             }
         }
     }

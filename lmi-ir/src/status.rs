@@ -15,12 +15,6 @@ use serde::{Deserialize, Serialize};
 /// verified but a recovered controller did not.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
-// The published schema (`lmi-report/2`) keeps the description it had when this type
-// lived in lmi-solver: a changed text would change the schema's fingerprint and so
-// its format, for no change of the data.
-#[schemars(
-    description = "The verdict of a whole run, one word each, so that it never contradicts\n`verified`: `solved` exactly when verified; `infeasible` only with an exactly\nchecked certificate, otherwise what the certificate does show\n(`infeasible_with_margin`, `no_point_within`, `infeasible_unproven`; see\n[`crate::certificate::Claim`]); `failed` when the solver claims a solution that does\nnot verify, or fails; `controller_not_verified` (set by the driver) when the point\nverified but a recovered controller did not."
-)]
 pub enum Status {
     Solved,
     Infeasible,

@@ -303,6 +303,39 @@ pub struct AttemptReport {
     pub optimality_gap: Option<Num>,
     /// max|A|/min|A| of the data the solver saw.
     pub a_ratio: Num,
+    /// Optimal to the attempt's own tolerance (relaxed attempts: x`RELAX_GAP`); true
+    /// without optimality evidence.
+    pub optimal: bool,
+    /// Smallest and largest variable factor of a scaled pass (`null`: identity).
+    pub variable_factors: Option<[Num; 2]>,
+    /// Smallest and largest congruence factor of a scaled pass (`null`: identity).
+    pub congruence_factors: Option<[Num; 2]>,
+    /// The margin pass: the largest extra margin `t` found.
+    pub margin_gain: Option<Num>,
+    /// The bisection pass on the objective.
+    pub bisection: Option<BisectionPass>,
+    /// Why the point did not verify: the weakest constraint (`null`: verified, a
+    /// certificate, or no point).
+    pub weakest: Option<Weakest>,
+}
+
+/// The bisection pass on the objective: its number of objective-bounded margin
+/// problems, none verified with the objective bounded by `bound` (a search bound, not
+/// a proved lower bound; user sense).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BisectionPass {
+    pub problems: usize,
+    pub bound: Num,
+}
+
+/// The weakest constraint of a point that did not verify.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Weakest {
+    /// Violated by `by` (relative; see the verification).
+    Violated { by: Num },
+    /// The constraints hold, the recomputed objective does not match the solver's.
+    ObjectiveInconsistent,
 }
 
 /// The centring re-solve (see `strategy`).
@@ -315,6 +348,9 @@ pub struct CentringReport {
     pub adopted: bool,
     pub optimum_verified: bool,
     pub skipped: Option<String>,
+    /// The centring solve's raw Clarabel status and iterations.
+    pub status_raw: String,
+    pub iterations: u32,
 }
 
 /// Attempts from `first_attempt` on took the margin's `D` from the entry sizes at the
@@ -335,8 +371,120 @@ pub struct StrategyReport {
     pub centring: Option<CentringReport>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub margin_from_point: Option<RemarginReport>,
-    /// One readable line per attempt (and for centring), as in the text report.
-    pub lines: Vec<String>,
+}
+
+impl StrategyReport {
+    /// One readable line per attempt and for centring (the text report's strategy
+    /// section), rendered from the typed fields.
+    pub fn lines(&self) -> Vec<String> {
+        use lmi_ir::numfmt::fmt_report;
+        let mut out = Vec::new();
+        let range = |r: Option<[Num; 2]>| {
+            r.map_or("1".to_string(), |[lo, hi]| {
+                format!("{} … {}", fmt_report(lo.0), fmt_report(hi.0))
+            })
+        };
+        for (k, a) in self.attempts.iter().enumerate() {
+            let what = match a.pass {
+                Pass::Unscaled => "unscaled".to_string(),
+                Pass::Bisection => format!(
+                    "bisection on the objective ({} objective-bounded margin problems{})",
+                    a.bisection.as_ref().map_or(0, |b| b.problems),
+                    a.bisection.as_ref().map_or(String::new(), |b| format!(
+                        "; none verified with the objective bounded by {} (a search bound, \
+                         not a proved lower bound)",
+                        fmt_report(b.bound.0)
+                    ))
+                ),
+                Pass::Margin => format!(
+                    "margin problem (objective dropped, strict margin maximised{})",
+                    a.margin_gain.map_or(String::new(), |t| format!(
+                        ": extra margin t = {}",
+                        fmt_report(t.0)
+                    ))
+                ),
+                p => format!(
+                    "scaled ({} pass: variable factors {}, congruence factors {})",
+                    p.as_str(),
+                    range(a.variable_factors),
+                    range(a.congruence_factors)
+                ),
+            };
+            let verdict = if a.verified {
+                match a.optimality_gap {
+                    Some(gap) => format!(
+                        "verified, optimality gap in original units {}{}",
+                        fmt_report(gap.0),
+                        if a.optimal {
+                            ""
+                        } else {
+                            " (NOT optimal to tolerance)"
+                        }
+                    ),
+                    None => "verified".to_string(),
+                }
+            } else if let Some(v) = a.certificate_valid {
+                format!("certificate {}", if v { "valid" } else { "NOT valid" })
+            } else {
+                match &a.weakest {
+                    Some(Weakest::Violated { by }) => {
+                        format!("not verified (violated by {})", fmt_report(by.0))
+                    }
+                    Some(Weakest::ObjectiveInconsistent) => {
+                        "not verified (objective inconsistent)".to_string()
+                    }
+                    None => "no point".to_string(),
+                }
+            };
+            let what = match self.margin_from_point {
+                Some(RemarginReport {
+                    first_attempt,
+                    from,
+                }) if k >= first_attempt => format!(
+                    "{what}, margin D from the entry sizes at solve {}'s point",
+                    from + 1
+                ),
+                _ => what,
+            };
+            out.push(format!(
+                "solve {}: {what}{}, |A| range {:.1e}: {} in {} iterations, {verdict}{}",
+                k + 1,
+                if a.relaxed {
+                    format!(", gap tolerances relaxed x{}", crate::strategy::RELAX_GAP)
+                } else {
+                    String::new()
+                },
+                a.a_ratio.0,
+                a.status_raw,
+                a.iterations,
+                if k == self.chosen { " [reported]" } else { "" }
+            ));
+        }
+        if let Some(c) = &self.centring {
+            out.push(match &c.skipped {
+                Some(why) => format!("centring (tau {}): skipped, {why}", fmt_report(c.tau)),
+                None => format!(
+                    "centring (tau {}): optimum {}, centred objective {}, margin gain {}, {} in {} iterations, {}",
+                    fmt_report(c.tau),
+                    fmt_report(c.optimum.0),
+                    fmt_report(c.objective.0),
+                    fmt_report(c.margin_gain.0),
+                    c.status_raw,
+                    c.iterations,
+                    match (c.adopted, c.optimum_verified) {
+                        (true, true) => "the centred design is reported",
+                        (true, false) => {
+                            "the optimum did not verify; the centred design, which does, is reported"
+                        }
+                        (false, _) => {
+                            "the centred point did not verify or gained no margin; the optimum is reported"
+                        }
+                    }
+                ),
+            });
+        }
+        out
+    }
 }
 
 /// The solve section (see the module docs).
@@ -546,6 +694,22 @@ fn strategy_report(outcome: &Outcome) -> StrategyReport {
                 certificate_valid: a.certificate_valid,
                 optimality_gap: a.optimality.as_ref().map(|o| Num(o.rel_gap)),
                 a_ratio: Num(a.a_ratio),
+                optimal: a.optimal(),
+                variable_factors: a.dx_range.map(|(lo, hi)| [Num(lo), Num(hi)]),
+                congruence_factors: a.t_range.map(|(lo, hi)| [Num(lo), Num(hi)]),
+                margin_gain: a.margin_gain.map(Num),
+                bisection: a.bisection.map(|(problems, bound)| BisectionPass {
+                    problems,
+                    bound: Num(bound),
+                }),
+                weakest: match a.weakest {
+                    _ if a.verified => None,
+                    Some(crate::Verdict::Violated { by }) => {
+                        Some(Weakest::Violated { by: Num(by) })
+                    }
+                    Some(_) => Some(Weakest::ObjectiveInconsistent),
+                    None => None,
+                },
             })
             .collect(),
         chosen: st.chosen,
@@ -557,12 +721,13 @@ fn strategy_report(outcome: &Outcome) -> StrategyReport {
             adopted: c.adopted,
             optimum_verified: c.optimum_verified,
             skipped: c.skipped.map(str::to_string),
+            status_raw: c.status.raw_name().to_string(),
+            iterations: c.iterations,
         }),
         margin_from_point: st.remargin.map(|(first_attempt, from)| RemarginReport {
             first_attempt,
             from,
         }),
-        lines: st.lines(),
     }
 }
 
@@ -749,7 +914,7 @@ impl SolveSection {
             "solver strategy (scaling = {}):",
             self.strategy.scaling.as_str()
         );
-        for l in &self.strategy.lines {
+        for l in self.strategy.lines() {
             let _ = writeln!(out, "  {l}");
         }
         if !self.notes.is_empty() {
