@@ -8,6 +8,8 @@ pub use lmi_solver as solver;
 pub mod bisect;
 pub mod controller;
 pub mod explain;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod pipeline;
 pub mod report;
 #[cfg(feature = "simulate")]
@@ -15,14 +17,56 @@ pub mod simulate;
 
 use lmi_dsl::{Compilation, ParamSource};
 
+/// The largest spec file `lmi` reads (16 MiB): a spec is text written or generated for
+/// people; its data can come in `--data` files, up to [`MAX_DATA_BYTES`].
+pub const MAX_SPEC_BYTES: u64 = 16 << 20;
+
+/// The largest `--data` file `lmi` reads (256 MiB).
+pub const MAX_DATA_BYTES: u64 = 256 << 20;
+
+/// Read an input file as UTF-8 text of at most `limit` bytes (checked before reading).
+/// A non-UTF-8 file is an error located at its first bad byte (line:column).
+pub fn read_input(path: &str, what: &str, limit: u64) -> Result<String, String> {
+    let cannot = |e: std::io::Error| format!("cannot read {what} `{path}`: {e}");
+    let meta = std::fs::metadata(path).map_err(cannot)?;
+    if meta.is_file() && meta.len() > limit {
+        return Err(format!(
+            "{what} `{path}` is {} bytes, above the limit of {limit} bytes",
+            meta.len()
+        ));
+    }
+    let mut bytes = Vec::new();
+    {
+        use std::io::Read;
+        let f = std::fs::File::open(path).map_err(cannot)?;
+        // `take`: a file that grows while it is read (or a device) stays bounded.
+        f.take(limit + 1).read_to_end(&mut bytes).map_err(cannot)?;
+    }
+    if bytes.len() as u64 > limit {
+        return Err(format!(
+            "{what} `{path}` is larger than the limit of {limit} bytes"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let good = &e.as_bytes()[..at];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let col = String::from_utf8_lossy(&good[start..]).chars().count() + 1;
+        format!(
+            "{path}:{line}:{col}: {what} is not valid UTF-8 (byte 0x{:02x}); lmi reads UTF-8 text",
+            e.as_bytes()[at]
+        )
+    })
+}
+
 /// A `--data` argument: `FILE.json` or `FILE.json#/json/pointer`.
 pub fn data_source(arg: &str) -> Result<ParamSource, String> {
     let (path, pointer) = match arg.split_once('#') {
         Some((p, ptr)) => (p, Some(ptr.to_string())),
         None => (arg, None),
     };
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read data file `{path}`: {e}"))?;
+    let text = read_input(path, "data file", MAX_DATA_BYTES)?;
     Ok(ParamSource::Data {
         file: path.to_string(),
         text,
@@ -42,7 +86,7 @@ pub fn set_source(arg: &str) -> Result<ParamSource, String> {
 
 /// Read a spec file and compile it with its param sources.
 pub fn compile_file(path: &str, params: &[ParamSource]) -> Result<Compilation, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read `{path}`: {e}"))?;
+    let text = read_input(path, "spec", MAX_SPEC_BYTES)?;
     Ok(lmi_dsl::compile(path, &text, params))
 }
 

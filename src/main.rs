@@ -167,8 +167,28 @@ enum SchemaOf {
     Bisect,
 }
 
+/// The stack of the thread that runs a command (1 GiB, reserved, not committed: pages
+/// are touched only as deep as a run recurses). The language bounds every recursion
+/// (nesting 256, chains of 100 000 operands: E0105, E0106), and this is the room that
+/// bound needs, with a wide margin, also in debug builds.
+const STACK_BYTES: usize = 1 << 30;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let worker = std::thread::Builder::new()
+        .name("lmi".into())
+        .stack_size(STACK_BYTES)
+        .spawn(move || run(cli));
+    match worker {
+        Ok(handle) => handle.join().unwrap_or(ExitCode::from(101)),
+        Err(e) => {
+            eprintln!("error: cannot start the worker thread: {e}");
+            ExitCode::from(101)
+        }
+    }
+}
+
+fn run(cli: Cli) -> ExitCode {
     match cli.cmd {
         Cmd::Check(a) => match cmd::load(&a) {
             Ok(c) => {

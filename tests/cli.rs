@@ -373,3 +373,78 @@ fn an_output_into_a_missing_directory_fails_before_the_work() {
         assert!(!missing.exists());
     }
 }
+
+/// Issue 15's command-line classes: deep nesting and long sums through the binary
+/// (its worker thread), a non-UTF-8 spec located at its bad byte, negative numbers as
+/// values, and a `--design` that `lmi simulate SPEC` would have ignored.
+#[test]
+fn hostile_inputs_get_located_errors() {
+    let deep = tmp("deep.lmi");
+    std::fs::write(
+        &deep,
+        format!(
+            "var x: scalar;\nlmi c: {}x{} > 0;\n",
+            "(".repeat(5000),
+            ")".repeat(5000)
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = lmi(&["check", deep.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("error[E0105]"), "{err}");
+    // `lmi c: ` is 7 characters: the 257th `(` is at column 7 + 257.
+    assert!(err.contains("deep.lmi:2:264"), "{err}");
+
+    let long = tmp("long.lmi");
+    std::fs::write(
+        &long,
+        format!(
+            "var x: scalar;\nlmi c: {} > 0;\n",
+            vec!["x"; 100_000].join("+")
+        ),
+    )
+    .unwrap();
+    let (code, _, err) = lmi(&["check", long.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+
+    let bad = tmp("latin1.lmi");
+    std::fs::write(&bad, b"var x: scalar;\nlmi c: x\xff > 0;\n").unwrap();
+    let (code, _, err) = lmi(&["check", bad.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    // Line 2, after `lmi c: x` (8 characters).
+    assert!(
+        err.contains("latin1.lmi:2:9: spec is not valid UTF-8 (byte 0xff)"),
+        "{err}"
+    );
+}
+
+#[cfg(feature = "simulate")]
+#[test]
+fn negative_numbers_are_values_and_a_design_file_is_not_ignored() {
+    let out = tmp("stick.csv");
+    let (code, _, err) = lmi(&[
+        "friction",
+        "--spring",
+        "-1",
+        "--pull-velocity",
+        "0.1",
+        "--duration",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    // A value, refused by its own range check (not "unexpected argument '-1'").
+    assert_ne!(code, 0, "{err}");
+    assert!(!err.contains("unexpected argument"), "{err}");
+    assert!(err.contains("spring"), "{err}");
+    let (code, _, err) = lmi(&[
+        "simulate",
+        "specs/gms_servo.lmi",
+        "--design",
+        "missing.json",
+        "--out-dir",
+        tmp("sim").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--design missing.json"), "{err}");
+}

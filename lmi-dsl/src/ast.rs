@@ -12,6 +12,18 @@ pub struct Spec {
     pub broken_names: Vec<String>,
 }
 
+/// A tree as deep as the language allows (a chain of 100 000 operands) drops
+/// recursively: the drop runs with the stack room of the entry points
+/// (`crate::stack`), wherever the spec is dropped.
+impl Drop for Spec {
+    fn drop(&mut self) {
+        let stmts = std::mem::take(&mut self.stmts);
+        if !stmts.is_empty() {
+            crate::stack::deep(move || drop(stmts));
+        }
+    }
+}
+
 /// A name as written, with its span. Qualified names (`K.A`) are one `Ident`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Ident {
@@ -177,4 +189,65 @@ pub enum ExprKind {
     Call(Ident, Vec<Expr>),
     /// Rows of blocks, `[a, b; c, d]`.
     Block(Vec<Vec<BlockElem>>),
+}
+
+impl Expr {
+    /// The direct subexpressions, in source order.
+    pub fn children(&self) -> Vec<&Expr> {
+        match &self.kind {
+            ExprKind::Number(_) | ExprKind::Name(_) => Vec::new(),
+            ExprKind::Neg(a) | ExprKind::Transpose(a) => vec![a],
+            ExprKind::Binary(_, a, b) => vec![a, b],
+            ExprKind::Index(a, args) => {
+                let mut out: Vec<&Expr> = vec![a];
+                for arg in args {
+                    match arg {
+                        IndexArg::At(x) => out.push(x),
+                        IndexArg::Range(lo, hi) => out.extend(lo.iter().chain(hi.iter())),
+                    }
+                }
+                out
+            }
+            ExprKind::Call(_, args) => args.iter().collect(),
+            ExprKind::Block(rows) => rows
+                .iter()
+                .flatten()
+                .filter_map(|b| match b {
+                    BlockElem::Expr(e) => Some(e),
+                    BlockElem::Star(_) => None,
+                })
+                .collect(),
+        }
+    }
+}
+
+impl Stmt {
+    /// The expressions of the statement, in source order.
+    pub fn exprs(&self) -> Vec<&Expr> {
+        match &self.kind {
+            StmtKind::Param { ty, value, .. } => {
+                let mut out = Vec::new();
+                match ty {
+                    Some(ParamType::Vector(n)) => out.push(n),
+                    Some(ParamType::Matrix(r, c)) => out.extend([r, c]),
+                    Some(ParamType::Scalar) | None => {}
+                }
+                out.extend(value.iter());
+                out
+            }
+            StmtKind::Var { ty, .. } => match ty {
+                VarType::Scalar => Vec::new(),
+                VarType::Sym(n) | VarType::Diag(n) => vec![n],
+                VarType::Full(r, c) => std::iter::once(r).chain(c.iter()).collect(),
+            },
+            StmtKind::Let { value, .. } => vec![value],
+            StmtKind::Def { body, .. } => vec![body],
+            StmtKind::Lmi { opts, lhs, rhs, .. } => {
+                opts.iter().map(|(_, e)| e).chain([lhs, rhs]).collect()
+            }
+            StmtKind::Objective { expr, .. } => vec![expr],
+            StmtKind::Option { .. } => Vec::new(),
+            StmtKind::Synth { args, .. } => args.iter().collect(),
+        }
+    }
 }

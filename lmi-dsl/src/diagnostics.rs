@@ -104,6 +104,8 @@ pub mod codes {
     pub const SYNTAX: &str = "E0100";
     pub const UNTERMINATED_COMMENT: &str = "E0101";
     pub const BAD_NUMBER: &str = "E0102";
+    pub const TOO_DEEP: &str = "E0105";
+    pub const TOO_LONG: &str = "E0106";
     // Names.
     pub const UNKNOWN_NAME: &str = "E0200";
     pub const DUPLICATE_NAME: &str = "E0201";
@@ -117,6 +119,7 @@ pub mod codes {
     pub const BAD_OPTION_VALUE: &str = "E0209";
     pub const BAD_DATA: &str = "E0210";
     pub const TEMPLATE_RECURSION: &str = "E0211";
+    pub const EXPANSION_LIMIT: &str = "E0212";
     // Shapes and structure.
     pub const SHAPE_ADD: &str = "E0300";
     pub const SHAPE_MUL: &str = "E0301";
@@ -140,6 +143,7 @@ pub mod codes {
     pub const BAD_SIZE: &str = "E0403";
     pub const NUMERIC: &str = "E0404";
     pub const OBJECTIVE_SHAPE: &str = "E0405";
+    pub const SIZE_LIMIT: &str = "E0406";
     pub const INTERNAL: &str = "E0999";
     // Warnings.
     pub const UNUSED: &str = "W0001";
@@ -186,16 +190,37 @@ pub fn render(diags: &[Diagnostic], sources: &SourceSet, style: RenderStyle) -> 
             let Some(file) = sources.files.get(f as usize) else {
                 continue;
             };
-            let mut snippet = Snippet::source(file.text.as_str()).path(file.name.as_str());
-            for l in d.labels.iter().filter(|l| l.span.file == f) {
+            // Only the lines the labels cover (rendering stays linear in the number of
+            // diagnostics), numbered as in the file.
+            let clamp = |l: &Label| {
+                let mut range = l.span.range();
+                range.end = range.end.min(file.text.len());
+                range.start = range.start.min(range.end);
+                // A span that ends inside a multi-byte character ends after it.
+                while !file.text.is_char_boundary(range.end) {
+                    range.end += 1;
+                }
+                while !file.text.is_char_boundary(range.start) {
+                    range.start -= 1;
+                }
+                range
+            };
+            let labels: Vec<&Label> = d.labels.iter().filter(|l| l.span.file == f).collect();
+            let lo = labels.iter().map(|l| clamp(l).start).min().unwrap_or(0);
+            let hi = labels.iter().map(|l| clamp(l).end).max().unwrap_or(0);
+            let (window, first_line) = file.line_window(lo, hi);
+            let mut snippet = Snippet::source(&file.text[window.clone()])
+                .line_start(first_line)
+                .path(file.name.as_str());
+            for l in labels {
                 let kind = if l.primary {
                     AnnotationKind::Primary
                 } else {
                     AnnotationKind::Context
                 };
-                let mut range = l.span.range();
-                range.end = range.end.min(file.text.len());
-                range.start = range.start.min(range.end);
+                let mut range = clamp(l);
+                range.start -= window.start;
+                range.end -= window.start;
                 let ann = if l.message.is_empty() {
                     kind.span(range)
                 } else {

@@ -181,6 +181,11 @@ struct Elab<'a> {
     frames: Vec<HashMap<String, Value>>,
     /// Call sites of the templates being expanded (outermost first).
     calls: Vec<(String, Span)>,
+    /// Template expansions so far (bounded by [`MAX_EXPANSIONS`]).
+    expansions: usize,
+    /// A template error was reported: no further template is expanded (a recursive or
+    /// runaway template must not keep expanding after its error).
+    expansion_stopped: bool,
     decls: Vec<ir::VarDecl>,
     scalars: Vec<ir::ScalarVar>,
     spa: Spa,
@@ -203,6 +208,20 @@ struct Elab<'a> {
 }
 
 const MAX_TEMPLATE_DEPTH: usize = 32;
+
+/// The most template expansions one elaboration performs (E0212): a chain of templates
+/// that each call the previous one twice doubles per level, and must stop with an
+/// error instead of expanding 2³⁰ times.
+pub const MAX_EXPANSIONS: usize = 1_000_000;
+
+/// The most scalar unknowns a spec may declare in all (E0406): `sym(2000)` has
+/// 2 001 000. Far above what the interior-point solver handles on one machine, and low
+/// enough that the elaborator's own tables stay small.
+pub const MAX_UNKNOWNS: usize = 5_000_000;
+
+/// The most entries one matrix may have (E0406): 10⁸ entries of a dense constant take
+/// 800 MB, checked before anything is allocated.
+pub const MAX_ENTRIES: usize = 100_000_000;
 
 /// Elaborate a resolved spec. `constructs` lists the constructs whose calls are
 /// recorded as [`ir::ConstraintOrigin::Construct`] (the prelude's constructs).
@@ -251,6 +270,8 @@ pub fn elaborate_full<'a>(
         env: HashMap::new(),
         frames: Vec::new(),
         calls: Vec::new(),
+        expansions: 0,
+        expansion_stopped: false,
         decls: Vec::new(),
         scalars: Vec::new(),
         spa: Spa::new(0),
@@ -429,7 +450,17 @@ impl<'a> Elab<'a> {
                 for n in names {
                     match shape {
                         Some((kind, r, c)) => {
-                            let v = self.declare(n, kind, r, c);
+                            let unknowns = match kind {
+                                VarKind::Scalar => 1,
+                                VarKind::Full => r.saturating_mul(c),
+                                VarKind::Diag => r,
+                                VarKind::Sym => r.saturating_mul(r + 1) / 2,
+                            };
+                            let v = if self.within_limits(r, c, unknowns, n.span) {
+                                self.declare(n, kind, r, c)
+                            } else {
+                                Value::Error
+                            };
                             self.env.insert(n.name.clone(), Binding::Value(v));
                         }
                         None => {
@@ -588,6 +619,10 @@ impl<'a> Elab<'a> {
                 )
                 .at(vspan, ""),
             );
+            // Reported once here, not again at every use.
+            self.env
+                .insert(name.name.clone(), Binding::Value(Value::Error));
+            return;
         }
         if let Some((r, c)) = expected
             && (m.rows, m.cols) != (r, c)
@@ -1090,6 +1125,30 @@ impl<'a> Elab<'a> {
             return None;
         }
         Some(m.data[0])
+    }
+
+    /// Whether a `rows` x `cols` matrix is within [`MAX_ENTRIES`] (and, for a variable
+    /// of `unknowns` scalars, the spec's unknowns within [`MAX_UNKNOWNS`]); an E0406
+    /// error at `span` otherwise. Checked before anything of that size is allocated.
+    fn within_limits(&mut self, rows: usize, cols: usize, unknowns: usize, span: Span) -> bool {
+        let entries = rows.saturating_mul(cols);
+        let total = self.scalars.len().saturating_add(unknowns);
+        let (what, limit, found) = if entries > MAX_ENTRIES {
+            ("entries in one matrix", MAX_ENTRIES, entries)
+        } else if total > MAX_UNKNOWNS {
+            ("scalar unknowns in the spec", MAX_UNKNOWNS, total)
+        } else {
+            return true;
+        };
+        self.push(
+            Diagnostic::error(
+                codes::SIZE_LIMIT,
+                format!("too large: {found} {what}, the limit is {limit}"),
+            )
+            .at(span, format!("this is {}", shape_str(rows, cols)))
+            .with_note("lmi checks sizes before it allocates; a problem this large is beyond the solver on one machine"),
+        );
+        false
     }
 
     /// A size: a positive integer constant.

@@ -26,6 +26,7 @@ mod model;
 pub mod pretty;
 mod resolve;
 pub mod span;
+mod stack;
 mod syntax;
 pub mod synth;
 

@@ -28,6 +28,10 @@ impl Model {
     /// Parse the spec `text` (named `name` in diagnostics) and the prelude. Syntax
     /// errors are kept and reported by every [`Model::compile`].
     pub fn parse(name: &str, text: &str) -> Model {
+        crate::stack::deep(|| Model::parse_here(name, text))
+    }
+
+    fn parse_here(name: &str, text: &str) -> Model {
         let mut sources = SourceSet::new();
         let main = sources.add(name, text);
         let (ast, parse_diagnostics) = lmi_to_ast(&sources, main);
@@ -63,6 +67,10 @@ impl Model {
     /// [`Model::compile`] with every decision variable fixed at `point` (see
     /// [`elaborate::elaborate_at`]); for tests of the elaborator.
     pub fn compile_at(&self, params: &[ParamSource], point: Option<&[f64]>) -> Compilation {
+        crate::stack::deep(|| self.compile_here(params, point))
+    }
+
+    fn compile_here(&self, params: &[ParamSource], point: Option<&[f64]>) -> Compilation {
         let mut sources = self.sources.clone();
         let mut diags = self.parse_diagnostics.clone();
         let (overrides, data_diags) = data::overrides(&mut sources, params);
@@ -172,6 +180,15 @@ impl Model {
         x: &[f64],
         synths: &[SynthValues],
     ) -> Option<(ir::LmiProblem, Vec<String>)> {
+        crate::stack::deep(|| self.analysis_problem_here(params, x, synths))
+    }
+
+    fn analysis_problem_here(
+        &self,
+        params: &[ParamSource],
+        x: &[f64],
+        synths: &[SynthValues],
+    ) -> Option<(ir::LmiProblem, Vec<String>)> {
         let (desugared, e) = self.reread(params, x, synths, synth::Frame::Analysis);
         let mut problem = e.problem?;
         problem.objective = None;
@@ -185,6 +202,16 @@ impl Model {
     /// their meaning in original coordinates (see [`synth::Frame`]). The spec must have
     /// compiled.
     pub fn reinterpret(
+        &self,
+        params: &[ParamSource],
+        x: &[f64],
+        synths: &[SynthValues],
+        frame: synth::Frame,
+    ) -> Reinterpreted {
+        crate::stack::deep(|| self.reinterpret_here(params, x, synths, frame))
+    }
+
+    fn reinterpret_here(
         &self,
         params: &[ParamSource],
         x: &[f64],

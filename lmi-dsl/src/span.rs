@@ -72,6 +72,28 @@ impl SourceFile {
     pub fn slice(&self, span: Span) -> &str {
         self.text.get(span.range()).unwrap_or("")
     }
+
+    /// The whole lines that contain the byte range `lo..hi`: their byte offset in the
+    /// text and their 1-based first line number. The renderer shows a diagnostic
+    /// against this window instead of the whole file, so that rendering n diagnostics
+    /// costs the size of their lines, not n times the file.
+    pub fn line_window(&self, lo: usize, hi: usize) -> (std::ops::Range<usize>, usize) {
+        let lo = lo.min(self.text.len());
+        let hi = hi.clamp(lo, self.text.len());
+        let line_of = |off: usize| match self.line_starts.binary_search(&off) {
+            Ok(l) => l,
+            Err(l) => l - 1,
+        };
+        let first = line_of(lo);
+        let last = line_of(hi);
+        let start = self.line_starts[first];
+        let end = self
+            .line_starts
+            .get(last + 1)
+            .copied()
+            .unwrap_or(self.text.len());
+        (start..end, first + 1)
+    }
 }
 
 /// All the texts a compilation reads: the spec (file 0), `--set` expressions, `--data`

@@ -17,6 +17,98 @@ use crate::span::{FileId, Span};
 #[grammar = "grammar.pest"]
 struct LmiParser;
 
+/// The deepest nesting of brackets, calls, unary operators, transposes, indexings and
+/// powers an expression may have (E0105). Every walk of the syntax tree recurses at
+/// most this deep plus the length of a chain (below).
+pub const MAX_NESTING: usize = 256;
+
+/// The most operands one chain of sums or products (`a + b - c + …`, `a * b * …`) may
+/// have (E0106): long flat sums work up to this length, and the walks' recursion along
+/// a chain stays bounded.
+pub const MAX_CHAIN: usize = 100_000;
+
+/// The first bracket of `piece` (at offset `base` of the file) that opens more than
+/// [`MAX_NESTING`] levels, as an E0105 diagnostic: checked before pest parses the
+/// statement, whose own recursion follows the brackets.
+fn brackets_too_deep(piece: &str, base: usize, file: FileId) -> Option<Diagnostic> {
+    let bytes = piece.as_bytes();
+    let (mut depth, mut i) = (0usize, 0usize);
+    while i < bytes.len() {
+        match bytes[i] {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                i = piece[i + 2..]
+                    .find("*/")
+                    .map_or(bytes.len(), |k| i + 2 + k + 2);
+                continue;
+            }
+            b'(' | b'[' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(nesting_error(Span::new(file, base + i, base + i + 1)));
+                }
+            }
+            b')' | b']' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+fn nesting_error(at: Span) -> Diagnostic {
+    Diagnostic::error(
+        codes::TOO_DEEP,
+        format!("expression nested deeper than {MAX_NESTING} levels"),
+    )
+    .at(at, "this is too deep")
+    .with_help("name an intermediate result with `let` and use the name")
+}
+
+/// The first subexpression of `e` nested deeper than [`MAX_NESTING`] levels (E0105) or
+/// in a chain of more than [`MAX_CHAIN`] operands (E0106), by an iterative walk (the
+/// check itself cannot overflow). A chain link is the left operand of a sum (product)
+/// that is itself a sum (product): `a + b + c` is `(a + b) + c`.
+fn too_deep(e: &Expr) -> Option<Diagnostic> {
+    let class = |e: &Expr| match &e.kind {
+        ExprKind::Binary(BinOp::Add | BinOp::Sub, _, _) => 1,
+        ExprKind::Binary(BinOp::Mul | BinOp::Div, _, _) => 2,
+        _ => 0,
+    };
+    // (node, nesting, operands of the chain it continues)
+    let mut stack: Vec<(&Expr, usize, usize)> = vec![(e, 0, 1)];
+    while let Some((n, nest, chain)) = stack.pop() {
+        if nest > MAX_NESTING {
+            return Some(nesting_error(n.span));
+        }
+        // `chain` counts the operators of the chain so far: one operand more.
+        if chain >= MAX_CHAIN {
+            return Some(
+                Diagnostic::error(
+                    codes::TOO_LONG,
+                    format!("a chain of more than {MAX_CHAIN} operands"),
+                )
+                .at(n.span, "this sum or product is too long")
+                .with_help("split it into named parts with `let` and add those"),
+            );
+        }
+        let k = class(n);
+        for (idx, c) in n.children().into_iter().enumerate() {
+            if idx == 0 && k != 0 && class(c) == k {
+                stack.push((c, nest, chain + 1));
+            } else {
+                stack.push((c, nest + 1, 1));
+            }
+        }
+    }
+    None
+}
+
 /// Parse a whole `.lmi` text (file `file` of the source set).
 pub fn parse_spec(text: &str, file: FileId) -> (Spec, Vec<Diagnostic>) {
     let mut diags = Vec::new();
@@ -25,6 +117,11 @@ pub fn parse_spec(text: &str, file: FileId) -> (Spec, Vec<Diagnostic>) {
     for chunk in split_statements(text, file, &mut diags) {
         let piece = &text[chunk.clone()];
         if is_blank(piece) {
+            continue;
+        }
+        if let Some(d) = brackets_too_deep(piece, chunk.start, file) {
+            diags.push(d);
+            broken_names.extend(defined_by_broken(piece));
             continue;
         }
         match LmiParser::parse(Rule::stmt_eoi, piece) {
@@ -39,7 +136,13 @@ pub fn parse_spec(text: &str, file: FileId) -> (Spec, Vec<Diagnostic>) {
                         continue;
                     }
                     match ctx.stmt(p) {
-                        Ok(s) => stmts.push(s),
+                        Ok(s) => match s.exprs().into_iter().find_map(too_deep) {
+                            Some(d) => {
+                                diags.push(d);
+                                broken_names.extend(defined_by_broken(piece));
+                            }
+                            None => stmts.push(s),
+                        },
                         Err(d) => {
                             diags.push(d);
                             broken_names.extend(defined_by_broken(piece));
@@ -64,12 +167,19 @@ pub fn parse_spec(text: &str, file: FileId) -> (Spec, Vec<Diagnostic>) {
 
 /// Parse a stand-alone expression (the right-hand side of `--set NAME=EXPR`).
 pub fn parse_expr(text: &str, file: FileId) -> Result<Expr, Diagnostic> {
+    if let Some(d) = brackets_too_deep(text, 0, file) {
+        return Err(d);
+    }
     match LmiParser::parse(Rule::expr_eoi, text) {
         Ok(mut pairs) => {
             let top = pairs.next().expect("expr_eoi");
             let ctx = Ctx { file, base: 0 };
             let e = top.into_inner().next().expect("expr");
-            ctx.expr(e)
+            let e = ctx.expr(e)?;
+            match too_deep(&e) {
+                Some(d) => Err(d),
+                None => Ok(e),
+            }
         }
         Err(e) => Err(syntax_error(&e, text, 0, file)),
     }

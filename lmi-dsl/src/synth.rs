@@ -342,7 +342,7 @@ pub fn desugar_in(
             text = text.replace(&format!("{{{role}}}"), &v.name);
         }
         let file = sources.add(format!("<synth {}: {}>", name.name, t.kind), text.clone());
-        let (generated, gd) = crate::syntax::parse_spec(&text, file);
+        let (mut generated, gd) = crate::syntax::parse_spec(&text, file);
         if !gd.is_empty() {
             diags.push(
                 Diagnostic::error(
@@ -356,7 +356,7 @@ pub fn desugar_in(
         }
         stmts.push(s.clone());
         origins.push(Origin::User);
-        for mut g in generated.stmts {
+        for mut g in std::mem::take(&mut generated.stmts) {
             // Variables get the user's spans so that reports point at the declaration.
             if let StmtKind::Var { names, .. } = &mut g.kind {
                 for n in names.iter_mut() {

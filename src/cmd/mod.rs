@@ -46,8 +46,8 @@ pub fn input(a: &SpecArgs) -> Result<(Vec<lmi_dsl::ParamSource>, String), ExitCo
 }
 
 pub fn read(path: &str) -> Result<String, ExitCode> {
-    std::fs::read_to_string(path).map_err(|e| {
-        eprintln!("error: cannot read `{path}`: {e}");
+    lmi::read_input(path, "spec", lmi::MAX_SPEC_BYTES).map_err(|e| {
+        eprintln!("error: {e}");
         ExitCode::from(1)
     })
 }

@@ -9,6 +9,15 @@ use super::{input, show_diagnostics};
 use crate::SimulateCmdArgs;
 
 pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
+    // The standalone simulator's design file means nothing here: the design is the
+    // solved spec's. Refused rather than silently ignored.
+    if let Some(d) = &a.sim.design {
+        eprintln!(
+            "error: `--design {d}` cannot be combined with a spec: `lmi simulate {}` simulates the design it solves (give the spec or the design, not both)",
+            a.spec.file
+        );
+        return ExitCode::from(2);
+    }
     let (params, text) = match input(&a.spec) {
         Ok(x) => x,
         Err(code) => return code,

@@ -23,8 +23,10 @@ use crate::servo::{
 };
 use crate::trajectory::{TrajectoryKind, TrajectorySpec};
 
-/// `lmi friction`: the GMS model alone.
+/// `lmi friction`: the GMS model alone. Negative numbers are values, not flags
+/// (`--spring -1` is a spring constant, refused by its range check).
 #[derive(clap::Args, Clone, Debug)]
+#[command(allow_negative_numbers = true)]
 #[command(group(
     clap::ArgGroup::new("drive")
         .required(true)
@@ -262,8 +264,10 @@ pub enum TrajectoryChoice {
     Both,
 }
 
-/// `lmi simulate`: the closed loop and its two baselines.
+/// `lmi simulate`: the closed loop and its two baselines (negative numbers are values,
+/// not flags).
 #[derive(clap::Args, Clone, Debug)]
+#[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
     /// Servo design JSON {m, ks, kappa, ac, bc, cc, dc} (matrices as arrays of rows), or `pd`
     /// for the hand-derived PD design of `ServoDesign::hand_pd` (k_s = 5, κ = 15, ω = 20).

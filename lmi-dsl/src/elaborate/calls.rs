@@ -31,6 +31,9 @@ impl<'a> Elab<'a> {
                 let (Some(n), Some(m)) = (n, m) else {
                     return Value::Error;
                 };
+                if !self.within_limits(n, m, 0, span) {
+                    return Value::Error;
+                }
                 if name == "eye" {
                     Value::Const(Mat::eye(n))
                 } else {
@@ -218,6 +221,12 @@ impl<'a> Elab<'a> {
                     );
                     return Value::Error;
                 }
+                let (Some((ra, ca)), Some((rb, cb))) = (a.shape(), b.shape()) else {
+                    return Value::Error;
+                };
+                if !self.within_limits(ra.saturating_mul(rb), ca.saturating_mul(cb), 0, span) {
+                    return Value::Error;
+                }
                 match (a, b) {
                     (Value::Const(x), Value::Const(y)) => Value::Const(x.kron(y)),
                     (Value::Const(x), Value::Aff(y)) => Value::Aff(y.kron_const(x, true)).norm(),
@@ -284,7 +293,25 @@ impl<'a> Elab<'a> {
         if params.len() != args.len() {
             return Value::Error; // reported by resolve
         }
+        if self.expansion_stopped {
+            return Value::Error;
+        }
+        self.expansions += 1;
+        if self.expansions > MAX_EXPANSIONS {
+            self.expansion_stopped = true;
+            self.push(
+                Diagnostic::error(
+                    codes::EXPANSION_LIMIT,
+                    format!("template expansion exceeds {MAX_EXPANSIONS} calls"),
+                )
+                .at(span, "expanding this call went over the limit")
+                .with_note("a template that calls another several times multiplies the expansions at every level")
+                .with_help("compute the repeated value once with `let` and pass the name"),
+            );
+            return Value::Error;
+        }
         if self.calls.len() >= MAX_TEMPLATE_DEPTH {
+            self.expansion_stopped = true;
             self.push(
                 Diagnostic::error(
                     codes::TEMPLATE_RECURSION,

@@ -11,6 +11,54 @@ impl<'a> Elab<'a> {
         self.env.get(name)
     }
 
+    /// `v`, or an E0404 error at `span` when arithmetic on finite operands overflowed
+    /// to ±inf or NaN (`2*1e308*x`): located here, where it happens, not later as an
+    /// invalid problem. The value becomes `Error`, so the overflow is reported once.
+    ///
+    /// A coefficient of a variable that is subnormal (nonzero, below 2.2e-308 in
+    /// magnitude) is an error too: it has lost precision already, and the solver's
+    /// exact power-of-two scaling could not represent it.
+    fn finite(&mut self, v: Value, span: Span) -> Value {
+        let coef = |c: f64| c.is_finite() && (c == 0.0 || c.abs() >= f64::MIN_POSITIVE);
+        let ok = |l: &LinExpr| l.constant.is_finite() && l.terms.iter().all(|t| coef(t.1));
+        let bad = match &v {
+            Value::Const(m) => m.data.iter().find(|x| !x.is_finite()).copied(),
+            Value::Aff(m) => m.data.iter().find(|l| !ok(l)).map(|l| {
+                if l.constant.is_finite() {
+                    l.terms
+                        .iter()
+                        .map(|t| t.1)
+                        .find(|&c| !coef(c))
+                        .unwrap_or(f64::NAN)
+                } else {
+                    l.constant
+                }
+            }),
+            Value::Eye(l) => (!ok(l)).then_some(f64::NAN),
+            Value::Error => None,
+        };
+        let Some(bad) = bad else {
+            return v;
+        };
+        let d = if bad.is_finite() {
+            Diagnostic::error(
+                codes::NUMERIC,
+                format!("this expression underflows: a coefficient is subnormal ({bad:e})"),
+            )
+            .at(span, "has a coefficient below 2.2e-308 in magnitude")
+            .with_note("f64 represents magnitudes from about 2.2e-308 to 1.8e308 at full precision")
+        } else {
+            Diagnostic::error(
+                codes::NUMERIC,
+                "this expression overflows: a value or coefficient is infinite or NaN",
+            )
+            .at(span, "evaluates to a non-finite number")
+            .with_note("f64 holds magnitudes up to about 1.8e308")
+        };
+        self.push(d.with_help("rescale the data (e.g. change units) so that values stay in range"));
+        Value::Error
+    }
+
     pub(super) fn eval(&mut self, e: &Expr) -> Value {
         match &e.kind {
             ExprKind::Number(x) => Value::Const(Mat::scalar(*x)),
@@ -39,22 +87,29 @@ impl<'a> Elab<'a> {
                 Value::Aff(m) => Value::Aff(m.transpose()),
                 v => v,
             },
-            ExprKind::Binary(BinOp::Add | BinOp::Sub, _, _) => self.eval_sum(e),
+            ExprKind::Binary(BinOp::Add | BinOp::Sub, _, _) => {
+                let v = self.eval_sum(e);
+                self.finite(v, e.span)
+            }
             ExprKind::Binary(op, a, b) => {
                 let va = self.eval(a);
                 let vb = self.eval(b);
-                match op {
+                let v = match op {
                     BinOp::Add | BinOp::Sub => unreachable!("sums are elaborated by eval_sum"),
                     BinOp::Mul => self.mul(va, vb, a.span, b.span),
                     BinOp::Div => self.div(va, vb, a.span, b.span),
                     BinOp::Pow => self.pow(va, vb, a.span, b.span),
-                }
+                };
+                self.finite(v, e.span)
             }
             ExprKind::Index(a, args) => {
                 let v = self.eval(a);
                 self.index(v, a.span, args, e.span)
             }
-            ExprKind::Call(f, args) => self.call(f, args, e.span),
+            ExprKind::Call(f, args) => {
+                let v = self.call(f, args, e.span);
+                self.finite(v, e.span)
+            }
             ExprKind::Block(rows) => self.block(rows, e.span),
         }
     }

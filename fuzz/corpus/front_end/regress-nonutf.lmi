@@ -1,0 +1,2 @@
+var x: scalar;
+lmi c: xÿ > 0;

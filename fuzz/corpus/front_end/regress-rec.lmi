@@ -1,0 +1,3 @@
+def f(x) = f(x) + f(x);
+var x: scalar;
+lmi c: f(x) > 0;
