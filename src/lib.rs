@@ -90,8 +90,6 @@ pub fn compile_file(path: &str, params: &[ParamSource]) -> Result<Compilation, S
     Ok(lmi_dsl::compile(path, &text, params))
 }
 
-/// Write `contents` to `path` atomically: a temporary file in the same directory,
-/// then a rename, so that a failed run leaves no half-written file. `-` is stdout.
 /// Why an output could not be written.
 #[derive(Debug, PartialEq, Eq)]
 pub enum OutputError {
@@ -146,11 +144,18 @@ pub fn check_output_path(path: &str) -> Result<(), OutputError> {
     if path == "-" {
         return Ok(());
     }
-    let p = std::path::Path::new(path);
+    let followed = follow_symlinks(std::path::Path::new(path))
+        .map_err(|e| OutputError::Failed(format!("cannot write `{path}`: {e}")))?;
+    let p = followed.as_path();
     let dir = match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => std::path::Path::new("."),
     };
+    if std::fs::metadata(p).is_ok_and(|m| m.is_file() && m.permissions().readonly()) {
+        return Err(OutputError::Failed(format!(
+            "cannot write `{path}`: it is read-only (lmi does not replace a read-only file)"
+        )));
+    }
     if !dir.is_dir() {
         return Err(OutputError::Failed(format!(
             "cannot write `{path}`: the directory `{}` does not exist",
@@ -165,16 +170,31 @@ pub fn check_output_path(path: &str) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// Write `contents` to `path` atomically: a temporary file in the same directory
+/// (created exclusively, removed on failure and on interruption), then a rename, so
+/// that a failed run leaves no half-written file and an existing OUT survives every
+/// failure. `-` is stdout. A symlinked OUT stays a link (its target is replaced); an
+/// existing OUT keeps its permissions; a read-only OUT is refused; a device or pipe
+/// is written directly.
 pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
     use std::io::Write;
     if path == "-" {
         return write_stdout(contents);
     }
-    let p = std::path::Path::new(path);
-    // Devices and pipes (e.g. /dev/null) cannot be renamed onto: write them directly.
-    if p.exists() && !p.is_file() {
-        return std::fs::write(p, contents)
-            .map_err(|e| OutputError::Failed(format!("cannot write `{path}`: {e}")));
+    let fail = |e: std::io::Error| OutputError::Failed(format!("cannot write `{path}`: {e}"));
+    // A symlinked OUT stays a symlink: the file it points to is what gets replaced.
+    let p = follow_symlinks(std::path::Path::new(path)).map_err(fail)?;
+    let existing = std::fs::metadata(&p).ok();
+    if let Some(m) = &existing {
+        // Devices and pipes (e.g. /dev/null) cannot be renamed onto: write them directly.
+        if !m.is_file() {
+            return std::fs::write(&p, contents).map_err(fail);
+        }
+        if m.permissions().readonly() {
+            return Err(OutputError::Failed(format!(
+                "cannot write `{path}`: it is read-only (lmi does not replace a read-only file)"
+            )));
+        }
     }
     let dir = match p.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -184,16 +204,80 @@ pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    // Created exclusively (O_EXCL): never an existing file, and never through a link
+    // someone planted at the temporary name.
+    let (tmp, mut f) = (0..100)
+        .find_map(|k| {
+            let t = dir.join(format!(".{name}.tmp{}-{k}", std::process::id()));
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&t)
+            {
+                Ok(f) => Some(Ok((t, f))),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => None,
+                Err(e) => Some(Err(e)),
+            }
+        })
+        .unwrap_or_else(|| Err(std::io::Error::other("no free temporary name beside it")))
+        .map_err(fail)?;
+    pending(Some(tmp.clone()), None);
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
         f.write_all(contents.as_bytes())?;
+        // An existing OUT keeps its permissions.
+        if let Some(m) = &existing {
+            f.set_permissions(m.permissions())?;
+        }
         f.sync_all()?;
-        std::fs::rename(&tmp, p)
+        drop(f);
+        std::fs::rename(&tmp, &p)
     })();
+    pending(None, Some(&tmp));
     if let Err(e) = result {
         let _ = std::fs::remove_file(&tmp);
-        return Err(OutputError::Failed(format!("cannot write `{path}`: {e}")));
+        return Err(fail(e));
     }
     Ok(())
+}
+
+/// `path` with its symlinks followed (at most 40, as the kernel does), relative links
+/// resolved against the link's directory; a dangling link gives the path it names.
+fn follow_symlinks(path: &std::path::Path) -> std::io::Result<std::path::PathBuf> {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let target = std::fs::read_link(&p)?;
+                p = match p.parent() {
+                    Some(d) if target.is_relative() => d.join(target),
+                    _ => target,
+                };
+            }
+            _ => return Ok(p),
+        }
+    }
+    Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// The temporary files of writes in progress, removed by [`remove_pending_outputs`]
+/// when the process is interrupted.
+static PENDING: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn pending(add: Option<std::path::PathBuf>, remove: Option<&std::path::Path>) {
+    let mut list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(a) = add {
+        list.push(a);
+    }
+    if let Some(r) = remove {
+        list.retain(|x| x != r);
+    }
+}
+
+/// Remove the temporary files of the writes in progress: the `lmi` command calls it
+/// on SIGINT, SIGTERM or SIGHUP before it exits (an existing OUT is never touched).
+pub fn remove_pending_outputs() {
+    let list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    for t in list.iter() {
+        let _ = std::fs::remove_file(t);
+    }
 }

@@ -175,6 +175,12 @@ const STACK_BYTES: usize = 1 << 30;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Interrupted (Ctrl-C, SIGTERM, SIGHUP): no temporary file is left behind, and an
+    // existing output is untouched (writes are atomic renames). 130 = 128 + SIGINT.
+    let _ = ctrlc::set_handler(|| {
+        lmi::remove_pending_outputs();
+        std::process::exit(130);
+    });
     let worker = std::thread::Builder::new()
         .name("lmi".into())
         .stack_size(STACK_BYTES)

@@ -55,6 +55,10 @@ pub struct Report {
     /// For a proved infeasibility: an irreducible infeasible subset of the constraints
     /// (`null` when not searched).
     pub conflict: Option<Conflict>,
+    /// Why the run produced no outcome (status `failed`): the solver failed or
+    /// panicked; absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
 }
 
 /// One recovered controller.
@@ -258,6 +262,27 @@ impl Report {
             closed_loop: has_controllers.then(|| closed_loop(&run.controllers)),
             controller_verified,
             conflict,
+            error: None,
+        }
+    }
+
+    /// The report of a run of `file` that produced no outcome: the solver failed or
+    /// panicked (`error`). Status `failed`, exit code 4, nothing solved or verified.
+    pub fn failed(file: &str, error: &str, times: StageTimes) -> Report {
+        let status = Status::Failed;
+        Report {
+            format: REPORT_FORMAT.to_string(),
+            file: file.to_string(),
+            status,
+            verified: false,
+            exit_code: status.exit_code(),
+            solve: SolveSection::failed(error),
+            timings: times,
+            controller: BTreeMap::new(),
+            closed_loop: None,
+            controller_verified: None,
+            conflict: None,
+            error: Some(error.to_string()),
         }
     }
 
@@ -437,7 +462,13 @@ pub fn schema() -> String {
 
 /// Keys written only where they apply (`skip_serializing_if`); every other key of
 /// every object is always written (`null` when it has no value).
-const OPTIONAL_KEYS: &[&str] = &["min_eig", "residual", "rel_residual", "margin_from_point"];
+const OPTIONAL_KEYS: &[&str] = &[
+    "min_eig",
+    "residual",
+    "rel_residual",
+    "margin_from_point",
+    "error",
+];
 
 /// A generated schema made as strict as the output: every key required except
 /// [`OPTIONAL_KEYS`], no key that the schema does not name, and `format` fixed to

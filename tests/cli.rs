@@ -448,3 +448,95 @@ fn negative_numbers_are_values_and_a_design_file_is_not_ignored() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--design missing.json"), "{err}");
 }
+
+/// An existing OUT: a symlink stays a link (its target gets the report) and the
+/// target keeps its mode; a read-only OUT is refused before the solve and survives.
+#[cfg(unix)]
+#[test]
+fn outputs_respect_links_modes_and_read_only_files() {
+    use std::os::unix::fs::PermissionsExt;
+    let target = tmp("target.json");
+    let link = tmp("link.json");
+    std::fs::write(&target, "old").unwrap();
+    std::fs::set_permissions(&target, std::fs::Permissions::from_mode(0o640)).unwrap();
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let (code, _, err) = lmi(&[
+        "solve",
+        "specs/lyapunov_2x2.lmi",
+        "--quiet",
+        "--json",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .contains("lmi-report/")
+    );
+    let mode = std::fs::metadata(&target).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o640);
+
+    let ro = tmp("ro.json");
+    let _ = std::fs::remove_file(&ro);
+    std::fs::write(&ro, "keep").unwrap();
+    std::fs::set_permissions(&ro, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let (code, _, err) = lmi(&[
+        "solve",
+        "specs/lyapunov_2x2.lmi",
+        "--json",
+        ro.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("read-only"), "{err}");
+    assert_eq!(std::fs::read_to_string(&ro).unwrap(), "keep");
+}
+
+/// Interrupted during a solve: exit 130, the existing OUT untouched, no temporary
+/// file left beside it.
+#[cfg(unix)]
+#[test]
+fn an_interrupted_run_leaves_its_output_alone() {
+    let dir = tmp("interrupt");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("report.json");
+    std::fs::write(&out, "previous").unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lmi"))
+        .args([
+            "solve",
+            "specs/gms_servo.lmi",
+            "--set",
+            "r=400",
+            "--quiet",
+            "--json",
+        ])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let killed = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    // The run may have finished before the signal on a fast machine.
+    if status.code() != Some(0) {
+        assert_eq!(status.code(), Some(130), "{status:?}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous");
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}

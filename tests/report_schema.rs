@@ -18,8 +18,8 @@ fn fingerprint(text: &str) -> u64 {
 const FORMATS: &[(&str, u64)] = &[
     ("lmi-report/2", 0xa8f4fc50fe3eac02),
     // The strategy section typed (no pre-rendered `lines`), centring status and
-    // iterations; Status documented from lmi-ir.
-    ("lmi-report/3", 0xdaeda8e2399c621e),
+    // iterations; Status documented from lmi-ir; `error` of a run without an outcome.
+    ("lmi-report/3", 0x758f8c295d661afc),
     ("lmi-bisect/1", 0xb56feed48c0f5e92),
 ];
 
@@ -172,4 +172,25 @@ fn bisect_report_validates() {
     // The threshold is alpha = 1 by hand (see the spec).
     let b = &json["bracket"];
     assert!(b["feasible"].as_f64().unwrap() < 1.0 && b["infeasible"].as_f64().unwrap() > 1.0);
+}
+
+/// A run whose solver failed or panicked still gives a report on the same schema:
+/// status `failed`, exit code 4, the error, and nothing claimed solved.
+#[test]
+fn a_failed_run_report_validates() {
+    let v = validator("docs/schema/lmi-report.schema.json");
+    let r = lmi::report::Report::failed(
+        "x.lmi",
+        "the solver panicked: index out of bounds",
+        lmi::pipeline::StageTimes::default(),
+    );
+    let json = r.to_json();
+    assert_valid(&v, "failed report", &json);
+    let j: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(j["status"], "failed");
+    assert_eq!(j["verified"], false);
+    assert_eq!(j["exit_code"], 4);
+    assert_eq!(j["error"], "the solver panicked: index out of bounds");
+    assert_eq!(j["point_checked"], false);
+    assert!(r.render_text().contains("failed"), "{}", r.render_text());
 }

@@ -732,6 +732,41 @@ fn strategy_report(outcome: &Outcome) -> StrategyReport {
 }
 
 impl SolveSection {
+    /// The section of a run that produced no outcome at all (the solver failed or
+    /// panicked before any attempt finished): no point, no solve, `error` as the
+    /// likely cause and the one note. Nothing in it claims a solve took place.
+    pub fn failed(error: &str) -> SolveSection {
+        SolveSection {
+            objective: None,
+            optimality_gap: None,
+            optimal: None,
+            likely_cause: Some(error.to_string()),
+            point_checked: false,
+            constraints_hold: None,
+            objective_check: None,
+            optimality: None,
+            variables: BTreeMap::new(),
+            constraints: Vec::new(),
+            solver: SolverReport {
+                iterations: 0,
+                solve_time_s: 0.0,
+                status_raw: "none".into(),
+                on_margin_problem: false,
+                primal_objective: Num(f64::NAN),
+                dual_objective: Num(f64::NAN),
+                certificate: None,
+            },
+            strategy: StrategyReport {
+                scaling: crate::solve::ScalingMode::Auto,
+                attempts: Vec::new(),
+                chosen: 0,
+                centring: None,
+                margin_from_point: None,
+            },
+            notes: vec![format!("the solver failed: {error}")],
+        }
+    }
+
     /// The section of `outcome`, a run of `problem` (the ORIGINAL problem).
     pub fn new(problem: &LmiProblem, outcome: &Outcome) -> SolveSection {
         let raw = &outcome.raw;

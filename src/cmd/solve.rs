@@ -36,6 +36,17 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
         Err(RunFailure::Solver(c, msg)) => {
             show_diagnostics(&c, &a.spec);
             eprintln!("error: {msg}");
+            // The JSON report still comes, with status `failed` and the error.
+            if let Some(out) = &a.json {
+                let report = lmi::report::Report::failed(
+                    &a.spec.file,
+                    &msg,
+                    lmi::pipeline::StageTimes::default(),
+                );
+                if let Err(e) = lmi::write_atomic(out, &report.to_json()) {
+                    return e.report();
+                }
+            }
             return ExitCode::from(4);
         }
     };
