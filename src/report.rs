@@ -123,27 +123,13 @@ pub struct CheckReport {
     pub method: String,
 }
 
-/// The analysis of the recovered controllers (a fresh Lyapunov matrix, the
-/// controller and the other variables fixed; solved and proved like a spec).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
-pub struct AnalysisReport {
-    pub verified: bool,
-    pub status: Status,
-    pub constraints: Vec<String>,
-    /// Constraints without a reading with the controller fixed (left out).
-    pub missing: Vec<String>,
-    pub attempts: usize,
-    /// The relative strict margin of the last analysis run.
-    pub margin: f64,
-}
-
 /// The checks of the recovered controllers.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ClosedLoopReport {
     pub checks: Vec<CheckReport>,
     /// Constraints that have no form in original coordinates.
     pub not_expressible: Vec<String>,
-    pub analysis: Option<AnalysisReport>,
+    pub analysis: Option<controller::Analysis>,
 }
 
 fn eigenvalues(e: &[(f64, f64)]) -> Vec<[Num; 2]> {
@@ -226,14 +212,7 @@ fn closed_loop(r: &ControllerReport) -> ClosedLoopReport {
             })
             .collect(),
         not_expressible: r.not_expressible.clone(),
-        analysis: r.analysis.as_ref().map(|a| AnalysisReport {
-            verified: a.verified,
-            status: a.status,
-            constraints: a.constraints.clone(),
-            missing: a.missing.clone(),
-            attempts: a.attempts,
-            margin: a.margin,
-        }),
+        analysis: r.analysis.clone(),
     }
 }
 

@@ -19,7 +19,7 @@ const FORMATS: &[(&str, u64)] = &[
     ("lmi-report/2", 0xa8f4fc50fe3eac02),
     // The strategy section typed (no pre-rendered `lines`), centring status and
     // iterations; Status documented from lmi-ir; `error` of a run without an outcome.
-    ("lmi-report/3", 0x758f8c295d661afc),
+    ("lmi-report/3", 0x3e01813e8f922a86),
     ("lmi-bisect/1", 0xb56feed48c0f5e92),
 ];
 

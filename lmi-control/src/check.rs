@@ -141,7 +141,7 @@ pub struct ControllerReport {
 /// every other variable fixed at their values and a fresh Lyapunov matrix per synth
 /// ([`Frame::Analysis`]), solved and verified like any spec (exact elimination of the
 /// KYP-type equalities, exact proofs of the LMIs).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
 pub struct Analysis {
     /// The analysis problem's point verified: every analysed constraint holds for the
     /// recovered controller with the Lyapunov matrix found.

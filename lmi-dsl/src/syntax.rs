@@ -35,16 +35,8 @@ fn brackets_too_deep(piece: &str, base: usize, file: FileId) -> Option<Diagnosti
     let (mut depth, mut i) = (0usize, 0usize);
     while i < bytes.len() {
         match bytes[i] {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'/' if bytes.get(i + 1) == Some(&b'*') => {
-                i = piece[i + 2..]
-                    .find("*/")
-                    .map_or(bytes.len(), |k| i + 2 + k + 2);
+            b'/' if matches!(bytes.get(i + 1), Some(b'/' | b'*')) => {
+                i = comment_end(piece, i).unwrap_or(bytes.len());
                 continue;
             }
             b'(' | b'[' => {
@@ -202,6 +194,16 @@ fn is_blank(piece: &str) -> bool {
     }
 }
 
+/// The end of the comment that starts at byte `i` of `text` (`//` to the end of the
+/// line, `/* … */` past its `*/`); `None` for a block comment that is never closed.
+fn comment_end(text: &str, i: usize) -> Option<usize> {
+    if text[i..].starts_with("//") {
+        Some(text[i..].find('\n').map_or(text.len(), |k| i + k))
+    } else {
+        text[i + 2..].find("*/").map(|k| i + 2 + k + 2)
+    }
+}
+
 /// Byte ranges of the statements: each ends at a `;` outside brackets and comments.
 fn split_statements(
     text: &str,
@@ -215,15 +217,9 @@ fn split_statements(
     let mut i = 0;
     while i < bytes.len() {
         match bytes[i] {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'/' if bytes.get(i + 1) == Some(&b'*') => match text[i + 2..].find("*/") {
-                Some(k) => {
-                    i = i + 2 + k + 2;
+            b'/' if matches!(bytes.get(i + 1), Some(b'/' | b'*')) => match comment_end(text, i) {
+                Some(end) => {
+                    i = end;
                     continue;
                 }
                 None => {

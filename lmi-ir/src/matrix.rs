@@ -179,31 +179,13 @@ impl Matrix {
     /// `self + other`; an error when the shapes differ.
     pub fn add(&self, other: &Matrix) -> Result<Matrix, ShapeError> {
         self.same_shape(other, "right operand of a sum")?;
-        Ok(Matrix {
-            rows: self.rows,
-            cols: self.cols,
-            data: self
-                .data
-                .iter()
-                .zip(&other.data)
-                .map(|(a, b)| a + b)
-                .collect(),
-        })
+        Ok(self.zip(other, |a, b| a + b))
     }
 
     /// `self - other`; an error when the shapes differ.
     pub fn sub(&self, other: &Matrix) -> Result<Matrix, ShapeError> {
         self.same_shape(other, "right operand of a difference")?;
-        Ok(Matrix {
-            rows: self.rows,
-            cols: self.cols,
-            data: self
-                .data
-                .iter()
-                .zip(&other.data)
-                .map(|(a, b)| a - b)
-                .collect(),
-        })
+        Ok(self.zip(other, |a, b| a - b))
     }
 
     pub fn scale(&self, s: f64) -> Matrix {
