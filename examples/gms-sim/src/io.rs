@@ -111,9 +111,31 @@ pub struct AtomicFile {
 impl AtomicFile {
     /// Creates the temporary file next to `dest` (same directory, same extension, so that
     /// encoders that look at the extension still work).
+    /// It is created exclusively (`O_EXCL`): never an existing file or a link planted
+    /// at its name; a taken name gets a numbered sibling.
     pub fn create(dest: &Path) -> Result<Self> {
-        let tmp = temp_path_for(dest);
-        let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        let base = temp_path_for(dest);
+        let mut k = 0;
+        let (tmp, f) = loop {
+            let tmp = if k == 0 {
+                base.clone()
+            } else {
+                base.with_file_name(format!(
+                    "{}-{k}",
+                    base.file_name()
+                        .map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+                ))
+            };
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+            {
+                Ok(f) => break (tmp, f),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists && k < 100 => k += 1,
+                Err(e) => return Err(Error::io(&tmp, e)),
+            }
+        };
         Ok(AtomicFile {
             dest: dest.to_path_buf(),
             tmp,
