@@ -522,10 +522,15 @@ fn an_interrupted_run_leaves_its_output_alone() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(300));
-    let killed = std::process::Command::new("kill")
+    let Ok(killed) = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
-        .unwrap();
+    else {
+        // No `kill` program on this machine: nothing to test with.
+        let _ = child.kill();
+        let _ = child.wait();
+        return;
+    };
     assert!(killed.success());
     let status = child.wait().unwrap();
     // The run may have finished before the signal on a fast machine.
