@@ -174,8 +174,6 @@ pub fn friction_inputs(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    if let Ok(signal) = gms_sim::io::parse_signal_csv(text, std::path::Path::new("fuzz.csv")) {
-        let _ = signal;
-    }
+    let _ = gms_sim::io::parse_signal_csv(text, std::path::Path::new("fuzz.csv"));
     let _ = gms_sim::GmsParams::from_json_str(text);
 }
