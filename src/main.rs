@@ -196,7 +196,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> ExitCode {
     match cli.cmd {
-        Cmd::Check(a) => match cmd::load(&a) {
+        Cmd::Check(a) => match cmd::load(&a, &[]) {
             Ok(c) => {
                 let p = c.problem.as_ref().expect("no errors");
                 eprintln!(

@@ -81,8 +81,20 @@ pub fn solve_text(
     options: &[String],
 ) -> Result<Run, RunFailure> {
     let t0 = Instant::now();
-    let model = Model::parse(name, text);
+    let model = Model::parse(name, text).with_limit_overrides(limit_overrides(options));
     solve_model_since(&model, params, options, t0)
+}
+
+/// The command line's values of the limit options (`--option max_unknowns=N`, …),
+/// for [`Model::with_limit_overrides`]. A value that is not a valid count is left out
+/// here and reported by the solver settings (exit 2).
+pub fn limit_overrides(options: &[String]) -> lmi_dsl::elaborate::LimitOverrides {
+    options
+        .iter()
+        .filter_map(|o| o.split_once('='))
+        .filter(|(n, _)| lmi_ir::options::Limits::NAMES.contains(&n.trim()))
+        .filter_map(|(n, v)| Some((n.trim().to_string(), v.trim().parse::<f64>().ok()?)))
+        .collect()
 }
 
 /// [`solve_text`] on a spec parsed once ([`Model`]): what `lmi bisect` runs per probe.

@@ -418,6 +418,38 @@ fn hostile_inputs_get_located_errors() {
     );
 }
 
+#[test]
+fn a_limit_option_on_the_command_line_reaches_the_elaboration() {
+    // `A'*P + P*A` in sym(20) with A dense: 20³ = 8000 operations per product (by
+    // hand), over the spec's limit of 100 until the command line raises it.
+    let spec = tmp("limited.lmi");
+    std::fs::write(
+        &spec,
+        "option max_terms = 100;\nparam A = ones(20, 20);\nvar P: sym(20);\nlmi c: A'*P + P*A < 0;\n",
+    )
+    .unwrap();
+    let s = spec.to_str().unwrap();
+    let (code, _, err) = lmi(&["compile", s, "--emit", "ir"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("error[E0406]: too large: 8000 coefficient operations"),
+        "{err}"
+    );
+    assert!(err.contains("limited.lmi:4:8"), "{err}");
+    let (code, out, err) = lmi(&["compile", s, "--emit", "ir", "--option", "max_terms=8000"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("lmi-ir/"), "{out}");
+    // A bad value is a usage error before any work, for every command with `--option`.
+    for cmd in ["compile", "solve"] {
+        let (code, _, err) = lmi(&[cmd, s, "--option", "max_terms=0"]);
+        assert_eq!(code, 2, "{cmd}: {err}");
+        assert!(
+            err.contains("option `max_terms`: expected an integer >= 1, found `0`"),
+            "{err}"
+        );
+    }
+}
+
 #[cfg(feature = "simulate")]
 #[test]
 fn negative_numbers_are_values_and_a_design_file_is_not_ignored() {

@@ -262,6 +262,33 @@ impl AffMat {
         }
     }
 
+    /// The coefficient operations of `C · self` (`left`) or `self · C`: for each
+    /// nonzero `C[i, k]`, the terms of row `k` (column `k`) of `self`. An upper bound
+    /// of the product's stored terms, computed in O(size of both factors) before the
+    /// product is formed (saturating).
+    pub fn product_work(&self, c: &Mat, left: bool) -> usize {
+        // Terms per row (left) or column (right) of `self`.
+        let lines = if left { self.rows } else { self.cols };
+        let mut terms = vec![0usize; lines];
+        for i in 0..self.rows {
+            for j in 0..self.cols {
+                let k = if left { i } else { j };
+                terms[k] = terms[k].saturating_add(self.get(i, j).terms.len());
+            }
+        }
+        let mut work = 0usize;
+        for i in 0..c.rows {
+            for j in 0..c.cols {
+                if c.data[i * c.cols + j] != 0.0 {
+                    // Left: C[i, j] meets row j of self; right: C[i, j] meets column i.
+                    let k = if left { j } else { i };
+                    work = work.saturating_add(terms[k]);
+                }
+            }
+        }
+        work
+    }
+
     /// `C · self` for a constant `C`.
     pub fn left_mul(&self, c: &Mat, spa: &mut Spa) -> AffMat {
         let mut data = Vec::with_capacity(c.rows * self.cols);

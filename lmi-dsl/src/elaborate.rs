@@ -181,7 +181,9 @@ struct Elab<'a> {
     frames: Vec<HashMap<String, Value>>,
     /// Call sites of the templates being expanded (outermost first).
     calls: Vec<(String, Span)>,
-    /// Template expansions so far (bounded by [`MAX_EXPANSIONS`]).
+    /// The resource limits in force (defaults, the spec's options, the command line).
+    limits: Limits,
+    /// Template expansions so far (bounded by `limits.max_expansions`).
     expansions: usize,
     /// A template error was reported: no further template is expanded (a recursive or
     /// runaway template must not keep expanding after its error).
@@ -209,19 +211,11 @@ struct Elab<'a> {
 
 const MAX_TEMPLATE_DEPTH: usize = 32;
 
-/// The most template expansions one elaboration performs (E0212): a chain of templates
-/// that each call the previous one twice doubles per level, and must stop with an
-/// error instead of expanding 2³⁰ times.
-pub const MAX_EXPANSIONS: usize = 1_000_000;
+pub use lmi_ir::options::Limits;
 
-/// The most scalar unknowns a spec may declare in all (E0406): `sym(2000)` has
-/// 2 001 000. Far above what the interior-point solver handles on one machine, and low
-/// enough that the elaborator's own tables stay small.
-pub const MAX_UNKNOWNS: usize = 5_000_000;
-
-/// The most entries one matrix may have (E0406): 10⁸ entries of a dense constant take
-/// 800 MB, checked before anything is allocated.
-pub const MAX_ENTRIES: usize = 100_000_000;
+/// Command-line values of the limit options (`--option max_unknowns=N`), which take
+/// precedence over the spec's `option` statements.
+pub type LimitOverrides = BTreeMap<String, f64>;
 
 /// Elaborate a resolved spec. `constructs` lists the constructs whose calls are
 /// recorded as [`ir::ConstraintOrigin::Construct`] (the prelude's constructs).
@@ -246,7 +240,37 @@ pub fn elaborate_at<'a>(
     constructs: &[ir::Construct],
     point: Option<&'a [f64]>,
 ) -> Elaborated {
-    elaborate_full(spec, origins, sources, overrides, constructs, point, None)
+    elaborate_full(
+        spec,
+        origins,
+        sources,
+        overrides,
+        constructs,
+        point,
+        None,
+        &LimitOverrides::new(),
+    )
+}
+
+/// The limits of one elaboration: the defaults, then the spec's valid `option`
+/// statements for them (an invalid one is reported as an option error), then the
+/// command line's.
+pub fn limits_of(spec: &Spec, cli: &LimitOverrides) -> Limits {
+    let mut l = Limits::default();
+    for s in &spec.stmts {
+        if let StmtKind::Option {
+            name,
+            value: OptionValueAst::Number(x),
+            ..
+        } = &s.kind
+        {
+            l.set(&name.name, builtins::OptionInput::Number(*x));
+        }
+    }
+    for (name, x) in cli {
+        l.set(name, builtins::OptionInput::Number(*x));
+    }
+    l
 }
 
 /// [`elaborate_at`] in reinterpretation mode when `reinterp` is given: the prebound
@@ -261,11 +285,13 @@ pub fn elaborate_full<'a>(
     constructs: &[ir::Construct],
     point: Option<&'a [f64]>,
     reinterp: Option<&Reinterp>,
+    limit_overrides: &LimitOverrides,
 ) -> Elaborated {
     let mut e = Elab {
         spec,
         sources,
         overrides,
+        limits: limits_of(spec, limit_overrides),
         diags: Vec::new(),
         env: HashMap::new(),
         frames: Vec::new(),
@@ -1127,28 +1153,77 @@ impl<'a> Elab<'a> {
         Some(m.data[0])
     }
 
-    /// Whether a `rows` x `cols` matrix is within [`MAX_ENTRIES`] (and, for a variable
-    /// of `unknowns` scalars, the spec's unknowns within [`MAX_UNKNOWNS`]); an E0406
+    /// Whether a `rows` x `cols` matrix is within `max_entries` (and, for a variable
+    /// of `unknowns` scalars, the spec's unknowns within `max_unknowns`); an E0406
     /// error at `span` otherwise. Checked before anything of that size is allocated.
     fn within_limits(&mut self, rows: usize, cols: usize, unknowns: usize, span: Span) -> bool {
         let entries = rows.saturating_mul(cols);
         let total = self.scalars.len().saturating_add(unknowns);
-        let (what, limit, found) = if entries > MAX_ENTRIES {
-            ("entries in one matrix", MAX_ENTRIES, entries)
-        } else if total > MAX_UNKNOWNS {
-            ("scalar unknowns in the spec", MAX_UNKNOWNS, total)
+        let (what, option, limit, found) = if entries > self.limits.max_entries {
+            (
+                "entries in one matrix",
+                "max_entries",
+                self.limits.max_entries,
+                entries,
+            )
+        } else if total > self.limits.max_unknowns {
+            (
+                "scalar unknowns in the spec",
+                "max_unknowns",
+                self.limits.max_unknowns,
+                total,
+            )
         } else {
             return true;
         };
+        self.size_limit(
+            span,
+            format!("this is {}", shape_str(rows, cols)),
+            what,
+            option,
+            limit,
+            found,
+        );
+        false
+    }
+
+    /// Whether a product of a constant and an affine matrix, of `work` coefficient
+    /// operations ([`AffMat::product_work`]), is within `max_terms`; an E0406 error at
+    /// `span` otherwise. Checked before the product is formed.
+    pub(super) fn product_within_limits(&mut self, work: usize, span: Span) -> bool {
+        if work <= self.limits.max_terms {
+            return true;
+        }
+        let limit = self.limits.max_terms;
+        self.size_limit(
+            span,
+            "this product".to_string(),
+            "coefficient operations in one product",
+            "max_terms",
+            limit,
+            work,
+        );
+        false
+    }
+
+    fn size_limit(
+        &mut self,
+        span: Span,
+        label: String,
+        what: &str,
+        option: &str,
+        limit: usize,
+        found: usize,
+    ) {
         self.push(
             Diagnostic::error(
                 codes::SIZE_LIMIT,
                 format!("too large: {found} {what}, the limit is {limit}"),
             )
-            .at(span, format!("this is {}", shape_str(rows, cols)))
-            .with_note("lmi checks sizes before it allocates; a problem this large is beyond the solver on one machine"),
+            .at(span, label)
+            .with_note("lmi checks sizes before it allocates; a problem this large is beyond the solver on one machine")
+            .with_help(format!("to raise the limit anyway: `option {option} = {};` in the spec, or `--option {option}=...`", found)),
         );
-        false
     }
 
     /// A size: a positive integer constant.

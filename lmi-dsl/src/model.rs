@@ -22,6 +22,8 @@ pub struct Model {
     ast: ast::Spec,
     prelude: ast::Spec,
     parse_diagnostics: Vec<Diagnostic>,
+    /// Command-line values of the limit options (see [`Model::with_limit_overrides`]).
+    limit_overrides: elaborate::LimitOverrides,
 }
 
 impl Model {
@@ -46,7 +48,16 @@ impl Model {
             ast,
             prelude,
             parse_diagnostics,
+            limit_overrides: elaborate::LimitOverrides::new(),
         }
+    }
+
+    /// The model with these command-line values of the limit options
+    /// (`max_unknowns`, …; see [`elaborate::Limits`]), which take precedence over the
+    /// spec's `option` statements in every elaboration.
+    pub fn with_limit_overrides(mut self, limits: elaborate::LimitOverrides) -> Model {
+        self.limit_overrides = limits;
+        self
     }
 
     /// The spec as written (before desugaring).
@@ -83,13 +94,15 @@ impl Model {
         let resolve_diags = resolve::resolve(&desugared, &generated, &overrides);
         let mut problem = None;
         if syntax_ok {
-            let e = elaborate::elaborate_at(
+            let e = elaborate::elaborate_full(
                 &desugared,
                 &origins,
                 &sources,
                 &overrides,
                 &ir::Construct::ALL,
                 point,
+                None,
+                &self.limit_overrides,
             );
             // An error already reported by `resolve` at the same place is not repeated.
             let seen: Vec<span::Span> = resolve_diags
@@ -164,6 +177,7 @@ impl Model {
             &ir::Construct::ALL,
             Some(x),
             Some(&r),
+            &self.limit_overrides,
         );
         (desugared, e)
     }

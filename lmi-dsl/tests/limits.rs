@@ -135,3 +135,62 @@ fn many_diagnostics_render_against_their_own_lines() {
     );
     assert!(text.contains(&format!("{} | param p{} = {};", n + 1, n - 1, n - 1)));
 }
+
+#[test]
+fn products_are_bounded_before_they_are_formed() {
+    // `A'*P` with A dense n x n and P sym(n): every nonzero A'[i, k] meets the n terms
+    // of row k of P, so n·n·n = n³ operations by hand. n = 2000 is 8·10⁹, over the
+    // default 10⁹; the error comes before any of it is allocated.
+    let text = "param A = ones(2000, 2000);\nvar P: sym(2000);\nlmi c: A'*P*A < 0;\n";
+    let d = one_error(text, "E0406");
+    assert!(
+        d.message.contains("8000000000 coefficient operations"),
+        "{d:#?}"
+    );
+    // The fused sum path (`A'*P + P*A`) checks each product the same way: 20³ = 8000
+    // operations each, over a limit of 7999, within a limit of 8000.
+    let lyap = |limit: usize| {
+        format!(
+            "option max_terms = {limit};\nparam A = ones(20, 20);\nvar P: sym(20);\nlmi c: A'*P + P*A < 0;\n"
+        )
+    };
+    let e = errors(&lyap(7999));
+    assert_eq!(e.len(), 2, "{e:#?}");
+    assert!(e.iter().all(|d| d.code == "E0406"));
+    assert!(errors(&lyap(8000)).is_empty());
+}
+
+#[test]
+fn limits_are_options_and_the_command_line_takes_precedence() {
+    let unknowns = |opt: &str| format!("{opt}var x: diag(10);\nlmi c: x > 0;\n");
+    // 10 unknowns: a limit of 9 refuses them, 10 admits them.
+    one_error(&unknowns("option max_unknowns = 9;\n"), "E0406");
+    assert!(errors(&unknowns("option max_unknowns = 10;\n")).is_empty());
+    // Raising a default: 3 x sym(2000) is 6 003 000 unknowns, over 5 000 000.
+    assert!(
+        errors("option max_unknowns = 7e6;\nvar A, B, C: sym(2000);\nlmi c: A > 0;\n").is_empty()
+    );
+    // The command line's value wins over the spec's, both ways.
+    let with = |text: &str, v: f64| {
+        let m = lmi_dsl::Model::parse("t.lmi", text)
+            .with_limit_overrides([("max_unknowns".to_string(), v)].into_iter().collect());
+        m.compile(&[])
+            .diagnostics
+            .into_iter()
+            .filter(|d| d.is_error())
+            .count()
+    };
+    assert_eq!(with(&unknowns("option max_unknowns = 9;\n"), 10.0), 0);
+    assert_eq!(with(&unknowns("option max_unknowns = 10;\n"), 9.0), 1);
+    // Template expansions: f3 takes 2⁴ − 1 = 15 expansions.
+    let mut s = String::from("option max_expansions = 14;\nvar x: scalar;\ndef f0(y) = y;\n");
+    for i in 1..=3 {
+        s.push_str(&format!("def f{i}(y) = f{}(y) + f{}(y);\n", i - 1, i - 1));
+    }
+    s.push_str("lmi c: f3(x) > 0;\n");
+    one_error(&s, "E0212");
+    assert!(errors(&s.replace("= 14;", "= 15;")).is_empty());
+    // A limit is an integer >= 1: `0` and `1.5` are option errors of `check`.
+    assert!(!errors("option max_terms = 0;\nvar x: scalar;\nlmi c: x > 0;\n").is_empty());
+    assert!(!errors("option max_terms = 1.5;\nvar x: scalar;\nlmi c: x > 0;\n").is_empty());
+}

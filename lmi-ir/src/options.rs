@@ -15,6 +15,8 @@ pub enum OptionKind {
     PositiveOrInf,
     /// An integer >= 0 (at most 2³² − 1).
     Count,
+    /// An integer >= 1 (at most 2⁵³, every such integer exact in f64): a resource limit.
+    Size,
     /// `true`, `false`, `1` or `0`.
     Bool,
     /// One of the listed words.
@@ -29,6 +31,7 @@ impl OptionKind {
             OptionKind::Positive => "a number > 0".into(),
             OptionKind::PositiveOrInf => "a number > 0 or `inf`".into(),
             OptionKind::Count => "an integer >= 0".into(),
+            OptionKind::Size => "an integer >= 1".into(),
             OptionKind::Bool => "`true`, `false`, `1` or `0`".into(),
             OptionKind::Word(words) => {
                 let list: Vec<String> = words.iter().map(|w| format!("`{w}`")).collect();
@@ -47,6 +50,9 @@ impl OptionKind {
             (OptionKind::PositiveOrInf, OptionInput::Word(w)) => w == "inf",
             (OptionKind::Count, OptionInput::Number(x)) => {
                 x.fract() == 0.0 && x >= 0.0 && x <= f64::from(u32::MAX)
+            }
+            (OptionKind::Size, OptionInput::Number(x)) => {
+                x.fract() == 0.0 && (1.0..=9_007_199_254_740_992.0).contains(&x)
             }
             (OptionKind::Bool, OptionInput::Number(x)) => x == 0.0 || x == 1.0,
             (OptionKind::Bool, OptionInput::Word(w)) => w == "true" || w == "false",
@@ -164,8 +170,112 @@ pub const OPTIONS: &[OptionSpec] = &[
         default: "0",
         doc: "after an optimal solve, re-solve within this relative distance of the optimum maximising the margins (0: off)",
     },
+    OptionSpec {
+        name: "max_unknowns",
+        kind: OptionKind::Size,
+        default: "5000000",
+        doc: "resource limit (E0406): the most scalar unknowns a spec may declare in all",
+    },
+    OptionSpec {
+        name: "max_entries",
+        kind: OptionKind::Size,
+        default: "100000000",
+        doc: "resource limit (E0406): the most entries of one matrix, constant or variable",
+    },
+    OptionSpec {
+        name: "max_terms",
+        kind: OptionKind::Size,
+        default: "1000000000",
+        doc: "resource limit (E0406): the most coefficient operations of one product of a constant and an affine matrix",
+    },
+    OptionSpec {
+        name: "max_expansions",
+        kind: OptionKind::Size,
+        default: "1000000",
+        doc: "resource limit (E0212): the most template expansions of one elaboration",
+    },
 ];
+
+/// The resource limits of one elaboration, checked before anything of that size is
+/// allocated. Defaults are sized for a 2-core, 24 GiB machine; a spec raises or
+/// lowers them with `option max_unknowns = N;` and the command line with
+/// `--option max_unknowns=N`, which takes precedence over the spec.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Scalar unknowns of the whole spec (`sym(2000)` has 2 001 000).
+    pub max_unknowns: usize,
+    /// Entries of one matrix: 10⁸ entries of a dense constant take 800 MB.
+    pub max_entries: usize,
+    /// Coefficient operations of one product `C·X` or `X·C` of a constant and an
+    /// affine matrix (each one a term appended and merged): `A'*P*A` in `sym(n)`
+    /// costs about n⁴, so n = 2000 is 1.6·10¹³ and refused, n = 170 is 8·10⁸.
+    pub max_terms: usize,
+    /// Template expansions: a chain of templates that each call the previous one
+    /// twice doubles per level, and must stop with an error instead of running 2³⁰ times.
+    pub max_expansions: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            max_unknowns: 5_000_000,
+            max_entries: 100_000_000,
+            max_terms: 1_000_000_000,
+            max_expansions: 1_000_000,
+        }
+    }
+}
+
+impl Limits {
+    /// The names of the limit options.
+    pub const NAMES: [&'static str; 4] =
+        ["max_unknowns", "max_entries", "max_terms", "max_expansions"];
+
+    /// Sets the limit `name` to `value` when `name` is a limit and `value` a valid
+    /// count ([`OptionKind::accepts`]); whether it did.
+    pub fn set(&mut self, name: &str, value: OptionInput<'_>) -> bool {
+        let ok = option(name).is_some_and(|o| o.kind.accepts(value));
+        let OptionInput::Number(x) = value else {
+            return false;
+        };
+        let slot = match name {
+            "max_unknowns" => &mut self.max_unknowns,
+            "max_entries" => &mut self.max_entries,
+            "max_terms" => &mut self.max_terms,
+            "max_expansions" => &mut self.max_expansions,
+            _ => return false,
+        };
+        if ok {
+            *slot = x as usize;
+        }
+        ok
+    }
+}
 
 pub fn option(name: &str) -> Option<&'static OptionSpec> {
     OPTIONS.iter().find(|o| o.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_limit_defaults_are_the_tables() {
+        let mut l = Limits::default();
+        for name in Limits::NAMES {
+            let o = option(name).expect("in the table");
+            let x: f64 = o.default.parse().expect("a number");
+            assert!(l.set(name, OptionInput::Number(x)), "{name}");
+        }
+        assert_eq!(l, Limits::default());
+        assert!(!l.set("max_terms", OptionInput::Number(-1.0)));
+        assert!(!l.set("max_terms", OptionInput::Number(1.5)));
+        assert!(!l.set("max_terms", OptionInput::Number(0.0)));
+        assert!(l.set("max_terms", OptionInput::Number(8e9)));
+        assert_eq!(l.max_terms, 8_000_000_000);
+        assert!(!l.set("margin", OptionInput::Number(1.0)));
+        assert!(l.set("max_terms", OptionInput::Number(7.0)));
+        assert_eq!(l.max_terms, 7);
+    }
 }

@@ -120,6 +120,11 @@ pub struct SolverSettings {
     /// largest coefficient ([`crate::compile::margin_d`]). Set by [`crate::run`] when
     /// the coefficients misjudge the units of the unknowns. Default `None`.
     pub margin_point: Option<std::sync::Arc<Vec<f64>>>,
+    /// The elaboration's resource limits ([`options::Limits`]), as set by the spec
+    /// and `--option`. The elaborator applies them before the solver exists (the
+    /// driver hands the command line's to `lmi_dsl::Model::with_limit_overrides`);
+    /// they are kept here so that one table serves both. Default: the table's.
+    pub limits: options::Limits,
 }
 
 impl Default for SolverSettings {
@@ -141,6 +146,7 @@ impl Default for SolverSettings {
             scaling: ScalingMode::Auto,
             centre: 0.0,
             margin_point: None,
+            limits: options::Limits::default(),
         }
     }
 }
@@ -312,6 +318,9 @@ impl SolverSettings {
             "verbose" => self.verbose = boolean(),
             "reduce" => self.reduce = boolean(),
             "eliminate" => self.eliminate = boolean(),
+            n if options::Limits::NAMES.contains(&n) => {
+                self.limits.set(n, input);
+            }
             // A name in the table without a field here is a bug of this function,
             // caught by `every_option_of_the_table_is_settable`.
             _ => return Err(err("option not handled by the solver settings".to_string())),

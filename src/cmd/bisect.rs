@@ -7,6 +7,9 @@ use super::{input, show_diagnostics};
 use crate::{BisectArgs, BoundaryArg};
 
 pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
+    if let Err(code) = super::check_options(&a.options) {
+        return code;
+    }
     let (params, text) = match input(&a.spec) {
         Ok(x) => x,
         Err(code) => return code,
@@ -29,7 +32,8 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         return ExitCode::from(2);
     };
     // Parse once; check the spec (and that the param exists) once, with diagnostics.
-    let model = lmi_dsl::Model::parse(&a.spec.file, &text);
+    let model = lmi_dsl::Model::parse(&a.spec.file, &text)
+        .with_limit_overrides(lmi::pipeline::limit_overrides(&a.options));
     let c = model.compile(&params);
     show_diagnostics(&c, &a.spec);
     if c.has_errors() {

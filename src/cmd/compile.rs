@@ -11,10 +11,11 @@ pub fn cmd_compile(
     output: Option<&str>,
     options: &[String],
 ) -> Result<(), ExitCode> {
+    super::check_options(options)?;
     if let Some(out) = output {
         lmi::check_output_path(out).map_err(|e| e.report())?;
     }
-    let c = load(spec)?;
+    let c = load(spec, options)?;
     let p = c.problem.as_ref().expect("no errors");
     let text = match emit {
         Emit::Ast => lmi_dsl::pretty::spec_to_text(&c.ast, &c.sources),

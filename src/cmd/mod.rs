@@ -69,11 +69,27 @@ pub fn show_diagnostics(c: &lmi_dsl::Compilation, a: &SpecArgs) {
     }
 }
 
+/// The command line's `--option`s checked before any work, by the options table's one
+/// rule (unknown names, bad values): `Err` (exit 2, a usage error) with every message.
+pub fn check_options(options: &[String]) -> Result<(), ExitCode> {
+    lmi_solver::SolverSettings::default()
+        .apply_overrides(options.iter().map(String::as_str))
+        .map_err(|errs| {
+            for e in errs {
+                eprintln!("error: {e}");
+            }
+            ExitCode::from(2)
+        })
+}
+
 /// Compile the spec and print its diagnostics; `Err` (exit 1) when there were errors.
-pub fn load(a: &SpecArgs) -> Result<lmi_dsl::Compilation, ExitCode> {
+/// `options` are the command line's `--option`s (their limit options apply here).
+pub fn load(a: &SpecArgs, options: &[String]) -> Result<lmi_dsl::Compilation, ExitCode> {
     let params = params(a)?;
     let text = read(&a.file)?;
-    let c = lmi_dsl::compile(&a.file, &text, &params);
+    let c = lmi_dsl::Model::parse(&a.file, &text)
+        .with_limit_overrides(lmi::pipeline::limit_overrides(options))
+        .compile(&params);
     show_diagnostics(&c, a);
     if c.has_errors() {
         return Err(ExitCode::from(1));

@@ -9,6 +9,9 @@ use super::{input, show_diagnostics};
 use crate::SimulateCmdArgs;
 
 pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
+    if let Err(code) = super::check_options(&a.options) {
+        return code;
+    }
     // The standalone simulator's design file means nothing here: the design is the
     // solved spec's. Refused rather than silently ignored.
     if let Some(d) = &a.sim.design {
@@ -24,8 +27,15 @@ pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
     };
     let run = match pipeline::solve_text(&a.spec.file, &text, &params, &a.options) {
         Ok(r) => r,
-        Err(RunFailure::Input(c)) | Err(RunFailure::Options(c, _)) => {
+        Err(RunFailure::Input(c)) => {
             show_diagnostics(&c, &a.spec);
+            return ExitCode::from(1);
+        }
+        Err(RunFailure::Options(c, msgs)) => {
+            show_diagnostics(&c, &a.spec);
+            for m in msgs {
+                eprintln!("error: {m}");
+            }
             return ExitCode::from(1);
         }
         Err(RunFailure::Solver(c, m)) => {

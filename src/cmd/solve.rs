@@ -9,6 +9,9 @@ use super::{input, show_diagnostics};
 use crate::SolveArgs;
 
 pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
+    if let Err(code) = super::check_options(&a.options) {
+        return code;
+    }
     let (params, text) = match input(&a.spec) {
         Ok(x) => x,
         Err(code) => return code,

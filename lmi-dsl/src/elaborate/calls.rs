@@ -297,16 +297,17 @@ impl<'a> Elab<'a> {
             return Value::Error;
         }
         self.expansions += 1;
-        if self.expansions > MAX_EXPANSIONS {
+        if self.expansions > self.limits.max_expansions {
             self.expansion_stopped = true;
+            let limit = self.limits.max_expansions;
             self.push(
                 Diagnostic::error(
                     codes::EXPANSION_LIMIT,
-                    format!("template expansion exceeds {MAX_EXPANSIONS} calls"),
+                    format!("template expansion exceeds {limit} calls"),
                 )
                 .at(span, "expanding this call went over the limit")
                 .with_note("a template that calls another several times multiplies the expansions at every level")
-                .with_help("compute the repeated value once with `let` and pass the name"),
+                .with_help("compute the repeated value once with `let` and pass the name (or raise `option max_expansions`)"),
             );
             return Value::Error;
         }

@@ -344,9 +344,15 @@ impl<'a> Elab<'a> {
                         x.matmul(&y).map_or(Value::Error, Value::Const)
                     }
                     (Value::Const(x), Value::Aff(y)) => {
+                        if !self.product_within_limits(y.product_work(&x, true), sa.to(sb)) {
+                            return Value::Error;
+                        }
                         Value::Aff(y.left_mul(&x, &mut self.spa)).norm()
                     }
                     (Value::Aff(x), Value::Const(y)) => {
+                        if !self.product_within_limits(x.product_work(&y, false), sa.to(sb)) {
+                            return Value::Error;
+                        }
                         Value::Aff(x.right_mul(&y, &mut self.spa)).norm()
                     }
                     (Value::Aff(x), Value::Aff(y)) => {

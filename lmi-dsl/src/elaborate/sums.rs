@@ -88,20 +88,10 @@ impl<'a> Elab<'a> {
                 let spans = (a.span, b.span);
                 let leaf = match (va, vb) {
                     (Value::Const(c), Value::Aff(x)) if matrices(&c, &x) && c.cols == x.rows => {
-                        Leaf::Prod {
-                            c,
-                            x,
-                            left: true,
-                            spans,
-                        }
+                        self.product_leaf(c, x, true, spans)
                     }
                     (Value::Aff(x), Value::Const(c)) if matrices(&c, &x) && x.cols == c.rows => {
-                        Leaf::Prod {
-                            c,
-                            x,
-                            left: false,
-                            spans,
-                        }
+                        self.product_leaf(c, x, false, spans)
                     }
                     (va, vb) => Leaf::Val(self.mul(va, vb, a.span, b.span)),
                 };
@@ -109,6 +99,14 @@ impl<'a> Elab<'a> {
             }
             _ => Node::Leaf(Leaf::Val(self.eval(e))),
         }
+    }
+
+    /// A product operand, or an error value when it is over the `max_terms` limit.
+    fn product_leaf(&mut self, c: Mat, x: AffMat, left: bool, spans: (Span, Span)) -> Leaf {
+        if !self.product_within_limits(x.product_work(&c, left), spans.0.to(spans.1)) {
+            return Leaf::Val(Value::Error);
+        }
+        Leaf::Prod { c, x, left, spans }
     }
 
     /// One pass per output entry, or `None` when the pairwise rules have to decide.
