@@ -179,6 +179,8 @@ fn main() -> ExitCode {
     // existing output is untouched (writes are atomic renames). 130 = 128 + SIGINT.
     let _ = ctrlc::set_handler(|| {
         lmi::remove_pending_outputs();
+        #[cfg(feature = "simulate")]
+        gms_sim::io::remove_pending_outputs();
         std::process::exit(130);
     });
     let worker = std::thread::Builder::new()

@@ -240,16 +240,11 @@ pub fn elaborate_at<'a>(
     constructs: &[ir::Construct],
     point: Option<&'a [f64]>,
 ) -> Elaborated {
-    elaborate_full(
-        spec,
-        origins,
-        sources,
-        overrides,
-        constructs,
+    let mode = Mode {
         point,
-        None,
-        &LimitOverrides::new(),
-    )
+        ..Mode::default()
+    };
+    elaborate_full(spec, origins, sources, overrides, constructs, mode)
 }
 
 /// The limits of one elaboration: the defaults, then the spec's valid `option`
@@ -273,9 +268,20 @@ pub fn limits_of(spec: &Spec, cli: &LimitOverrides) -> Limits {
     l
 }
 
-/// [`elaborate_at`] in reinterpretation mode when `reinterp` is given: the prebound
-/// names are defined, the variables introduced by `synth` declarations evaluate to
-/// errors (a constraint that uses them directly has no meaning in original
+/// How one elaboration runs, beyond its inputs (see [`elaborate_full`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Mode<'a> {
+    /// Every variable fixed at these values ([`elaborate_at`]).
+    pub point: Option<&'a [f64]>,
+    /// Reinterpretation mode (see [`elaborate_full`]).
+    pub reinterp: Option<&'a Reinterp>,
+    /// The command line's limit options ([`limits_of`]); `None`: none.
+    pub limit_overrides: Option<&'a LimitOverrides>,
+}
+
+/// [`elaborate_at`] in reinterpretation mode when `mode.reinterp` is given: the
+/// prebound names are defined, the variables introduced by `synth` declarations
+/// evaluate to errors (a constraint that uses them directly has no meaning in original
 /// coordinates), diagnostics are not produced, and construct arguments are recorded.
 pub fn elaborate_full<'a>(
     spec: &'a Spec,
@@ -283,15 +289,19 @@ pub fn elaborate_full<'a>(
     sources: &'a SourceSet,
     overrides: &'a Overrides,
     constructs: &[ir::Construct],
-    point: Option<&'a [f64]>,
-    reinterp: Option<&Reinterp>,
-    limit_overrides: &LimitOverrides,
+    mode: Mode<'a>,
 ) -> Elaborated {
+    let Mode {
+        point,
+        reinterp,
+        limit_overrides,
+    } = mode;
+    let no_overrides = LimitOverrides::new();
     let mut e = Elab {
         spec,
         sources,
         overrides,
-        limits: limits_of(spec, limit_overrides),
+        limits: limits_of(spec, limit_overrides.unwrap_or(&no_overrides)),
         diags: Vec::new(),
         env: HashMap::new(),
         frames: Vec::new(),

@@ -100,9 +100,11 @@ impl Model {
                 &sources,
                 &overrides,
                 &ir::Construct::ALL,
-                point,
-                None,
-                &self.limit_overrides,
+                elaborate::Mode {
+                    point,
+                    reinterp: None,
+                    limit_overrides: Some(&self.limit_overrides),
+                },
             );
             // An error already reported by `resolve` at the same place is not repeated.
             let seen: Vec<span::Span> = resolve_diags
@@ -175,9 +177,11 @@ impl Model {
             &sources,
             &overrides,
             &ir::Construct::ALL,
-            Some(x),
-            Some(&r),
-            &self.limit_overrides,
+            elaborate::Mode {
+                point: Some(x),
+                reinterp: Some(&r),
+                limit_overrides: Some(&self.limit_overrides),
+            },
         );
         (desugared, e)
     }

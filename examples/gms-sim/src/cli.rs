@@ -480,8 +480,8 @@ pub fn run_simulate_with(
             traces.push((variant, tr));
         }
         if !args.no_plots {
-            let png = AtomicFile::reserve(&args.out_dir.join(format!("{}.png", kind.name())));
-            let svg = AtomicFile::reserve(&args.out_dir.join(format!("{}.svg", kind.name())));
+            let png = AtomicFile::reserve(&args.out_dir.join(format!("{}.png", kind.name())))?;
+            let svg = AtomicFile::reserve(&args.out_dir.join(format!("{}.svg", kind.name())))?;
             let refs: Vec<(Variant, &ServoTrace)> = traces.iter().map(|(v, t)| (*v, t)).collect();
             let title = format!(
                 "{} reference, A = {} m, f = {} Hz",

@@ -136,6 +136,7 @@ impl AtomicFile {
                 Err(e) => return Err(Error::io(&tmp, e)),
             }
         };
+        pending(Some(tmp.clone()), None);
         Ok(AtomicFile {
             dest: dest.to_path_buf(),
             tmp,
@@ -144,13 +145,13 @@ impl AtomicFile {
     }
 
     /// Reserves a temporary path next to `dest` for a file that another library writes
-    /// itself (an image encoder); [`Self::commit`] renames it.
-    pub fn reserve(dest: &Path) -> Self {
-        AtomicFile {
-            dest: dest.to_path_buf(),
-            tmp: temp_path_for(dest),
-            writer: None,
-        }
+    /// itself (an image encoder); [`Self::commit`] renames it. The temporary file is
+    /// created exclusively and empty, as in [`Self::create`], so the encoder writes
+    /// into a file of ours, never into one planted at its name.
+    pub fn reserve(dest: &Path) -> Result<Self> {
+        let mut f = Self::create(dest)?;
+        f.writer = None;
+        Ok(f)
     }
 
     /// The final destination.
@@ -189,6 +190,7 @@ impl AtomicFile {
             f.sync_all().map_err(|e| Error::io(&self.tmp, e))?;
         }
         std::fs::rename(&self.tmp, &self.dest).map_err(|e| Error::io(&self.dest, e))?;
+        pending(None, Some(&self.tmp));
         self.tmp = PathBuf::new();
         Ok(())
     }
@@ -199,7 +201,32 @@ impl Drop for AtomicFile {
         if !self.tmp.as_os_str().is_empty() {
             self.writer.take();
             let _ = std::fs::remove_file(&self.tmp);
+            pending(None, Some(&self.tmp));
         }
+    }
+}
+
+/// The temporary files of [`AtomicFile`]s not yet committed or dropped, removed by
+/// [`remove_pending_outputs`] when the process is interrupted.
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn pending(add: Option<PathBuf>, remove: Option<&Path>) {
+    let mut list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(a) = add {
+        list.push(a);
+    }
+    if let Some(r) = remove {
+        list.retain(|x| x != r);
+    }
+}
+
+/// Remove the temporary files of the writes in progress: the `gms-sim` and `lmi`
+/// commands call it on SIGINT, SIGTERM or SIGHUP before they exit (a committed
+/// output, or one that existed before, is never touched).
+pub fn remove_pending_outputs() {
+    let list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    for t in list.iter() {
+        let _ = std::fs::remove_file(t);
     }
 }
 

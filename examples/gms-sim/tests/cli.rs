@@ -193,3 +193,44 @@ fn simulate_writes_every_file_and_a_summary() {
     assert!(!dir.join("sub").exists() || std::fs::read_dir(dir.join("sub")).unwrap().count() == 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn an_interrupted_run_leaves_no_temporary_file() {
+    // A long friction run (9·10⁶ rows streamed into the temporary CSV), interrupted
+    // half a second in: the previous OUT stays, and no temporary file is left.
+    let dir = tmpdir("interrupt");
+    let params = params_file(&dir);
+    let out = dir.join("out.csv");
+    std::fs::write(&out, "previous").unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_gms-sim"))
+        .args(["friction", "--spring", "2", "--pull-velocity", "0.1"])
+        .args(["--duration", "9", "--dt", "1e-6", "--quiet", "--params"])
+        .arg(&params)
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let Ok(killed) = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+    else {
+        // No `kill` program on this machine: nothing to test with.
+        let _ = child.kill();
+        let _ = child.wait();
+        return;
+    };
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    if status.code() != Some(0) {
+        assert_eq!(status.code(), Some(130), "{status:?}");
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous");
+    }
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}

@@ -20,6 +20,11 @@ enum Cmd {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    // Interrupted: no temporary file is left behind (130 = 128 + SIGINT).
+    let _ = ctrlc::set_handler(|| {
+        gms_sim::io::remove_pending_outputs();
+        std::process::exit(130);
+    });
     let res = match cli.cmd {
         Cmd::Friction(a) => gms_sim::cli::run_friction(&a).map(|r| eprint!("{r}")),
         Cmd::Simulate(a) => gms_sim::cli::run_simulate(&a).map(|r| print!("{r}")),
