@@ -9,6 +9,8 @@
 //!   pole [`Region`](eigen::Region)s and their margins, damping ratios;
 //! - [`norms`]: frequency responses, the H∞ norm, Lyapunov equations, Gramians, the
 //!   H2 norm;
+//! - [`response`]: what the plots of a recovered controller show: its pole regions and
+//!   H∞ channels, singular values over frequency, step responses (matrix exponential);
 //! - [`synthesis`]: controller recovery from the solved change-of-variables matrices;
 //! - [`recover`]: the controller of one `synth` declaration of the IR, typed errors
 //!   ([`recover::RecoveryError`]);
@@ -32,6 +34,7 @@ pub mod eigen;
 pub mod matrix;
 pub mod norms;
 pub mod recover;
+pub mod response;
 pub mod synthesis;
 pub mod verdict;
 

@@ -1,0 +1,546 @@
+//! response: what the pictures of a recovered controller show, computed in original
+//! coordinates — the closed loop's pole regions and performance channels (from the
+//! spec re-read in [`Frame::System`], as the construct checks read it), the singular
+//! values σᵢ(G(jω)) of a channel over a log frequency grid, and step responses by
+//! exact discretisation (the matrix exponential, Padé 13 with scaling and squaring,
+//! Higham 2005), which stays exact for a stiff loop (one pole 10⁶ times faster than
+//! the others) where an explicit integrator would need 10⁶ times more steps.
+//!
+//! Input: the IR, the solution and the spec as a [`Reread`]; state-space matrices.
+//! Output: plain numbers ([`LoopView`], σ curves, [`StepResponse`]); every failure is a
+//! [`NumError`], never a panic; the same input gives the same bits.
+
+use faer::Mat;
+use faer::linalg::solvers::Solve;
+use lmi_ir::ir::{Construct, LmiProblem};
+use lmi_ir::reading::{ConstructCall, Frame, Reread, SynthValues};
+
+use crate::eigen::Region;
+use crate::matrix::{Matrix, NumError, from_faer, require_finite, require_square, to_faer};
+use crate::recover::recover;
+use crate::systems;
+
+/// One performance channel of a closed loop: an H∞ constraint's system from w to z
+/// (in [`Frame::System`], the closed loop itself) and its bound γ on ‖G‖∞.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    /// The constraint's name.
+    pub constraint: String,
+    pub a: Matrix,
+    pub b: Matrix,
+    pub c: Matrix,
+    pub d: Matrix,
+    /// The bound on ‖G‖∞ (`g` of `hinf`, `sqrt(g2)` of `hinf2`).
+    pub bound: f64,
+}
+
+/// One pole region of a closed loop, with the constraint that asks for it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RegionBound {
+    pub constraint: String,
+    pub region: Region,
+}
+
+/// The regions and the performance channels of one closed loop.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoopView {
+    pub regions: Vec<RegionBound>,
+    pub channels: Vec<Channel>,
+}
+
+/// The construct calls of the spec re-read in [`Frame::System`] with every synth's
+/// recovered controller (the reading that `check::recover_and_check` checks); empty
+/// when the spec has no synth or a controller cannot be recovered.
+pub fn system_reading(p: &LmiProblem, x: &[f64], spec: &dyn Reread) -> Vec<ConstructCall> {
+    let mut values = Vec::new();
+    for s in &p.synths {
+        match recover(p, s, x) {
+            Ok((_, aux)) => values.push(SynthValues {
+                name: s.name.clone(),
+                values: aux.values,
+            }),
+            Err(_) => return Vec::new(),
+        }
+    }
+    if values.is_empty() {
+        return Vec::new();
+    }
+    spec.reread(&values, Frame::System).constructs
+}
+
+fn arg(call: &ConstructCall, k: usize) -> Option<&Matrix> {
+    call.args.get(k).and_then(|a| a.as_ref())
+}
+
+fn scalar(call: &ConstructCall, k: usize) -> Option<f64> {
+    arg(call, k).filter(|m| m.is_scalar()).map(|m| m.data[0])
+}
+
+/// `m` is `closed_loop` up to the rounding of two evaluations of the same formula.
+fn same_loop(m: &Matrix, closed_loop: &Matrix) -> bool {
+    m.shape() == closed_loop.shape()
+        && m.sub(closed_loop)
+            .is_ok_and(|d| d.max_abs() <= 1e-6 * closed_loop.max_abs().max(1.0))
+}
+
+/// The regions and H∞ channels among `calls` (a [`system_reading`]) whose state
+/// matrix is `closed_loop` (one synth's loop; a spec with several synths has calls on
+/// each). Calls with an argument that has no closed-loop meaning are left out.
+pub fn loop_view(calls: &[ConstructCall], closed_loop: &Matrix) -> LoopView {
+    let mut view = LoopView::default();
+    for call in calls {
+        let on_loop = |k| arg(call, k).is_some_and(|m| same_loop(m, closed_loop));
+        let region = match call.kind {
+            Construct::Disk => scalar(call, 2)
+                .zip(scalar(call, 3))
+                .map(|(center, radius)| Region::Disk { center, radius }),
+            Construct::HalfPlane => scalar(call, 2).map(|alpha| Region::HalfPlane { alpha }),
+            Construct::Sector => scalar(call, 2).map(|theta| Region::Sector { theta }),
+            Construct::Strip => scalar(call, 2)
+                .zip(scalar(call, 3))
+                .map(|(left, right)| Region::Strip { left, right }),
+            _ => None,
+        };
+        if let Some(region) = region {
+            if on_loop(1) {
+                view.regions.push(RegionBound {
+                    constraint: call.constraint.clone(),
+                    region,
+                });
+            }
+            continue;
+        }
+        if !matches!(call.kind, Construct::Hinf | Construct::Hinf2) || !on_loop(0) {
+            continue;
+        }
+        let (Some(a), Some(b), Some(c), Some(d), Some(g)) = (
+            arg(call, 0),
+            arg(call, 1),
+            arg(call, 2),
+            arg(call, 3),
+            scalar(call, 4),
+        ) else {
+            continue;
+        };
+        // A scalar 0 written for a zero D block (as the construct check reads it).
+        let d = if d.is_scalar() && (c.rows != 1 || b.cols != 1) && d.data[0] == 0.0 {
+            Matrix::zeros(c.rows, b.cols)
+        } else {
+            d.clone()
+        };
+        // A scalar C (`hinf(L.A, L.S(..), 1, ..)`) on a 1-state loop is a 1x1 matrix.
+        if b.rows != a.rows || c.cols != a.rows || d.shape() != (c.rows, b.cols) {
+            continue;
+        }
+        let bound = if call.kind == Construct::Hinf2 {
+            g.max(0.0).sqrt()
+        } else {
+            g
+        };
+        view.channels.push(Channel {
+            constraint: call.constraint.clone(),
+            a: a.clone(),
+            b: b.clone(),
+            c: c.clone(),
+            d,
+            bound,
+        });
+    }
+    view
+}
+
+/// Points per decade of [`frequency_grid`].
+pub const POINTS_PER_DECADE: usize = 60;
+
+/// A log-spaced frequency grid (rad/s) two decades either side of the poles' moduli
+/// (10⁻²..10² for a loop without a nonzero pole), with `extra` frequencies (the peak
+/// the H∞ norm found) inserted; sorted, every point finite and positive.
+pub fn frequency_grid(eigenvalues: &[(f64, f64)], extra: &[f64]) -> Vec<f64> {
+    let moduli: Vec<f64> = eigenvalues
+        .iter()
+        .map(|&(re, im)| re.hypot(im))
+        .filter(|m| m.is_finite() && *m > 0.0)
+        .collect();
+    let (lo, hi) = if moduli.is_empty() {
+        (-2.0, 2.0)
+    } else {
+        let min = moduli.iter().copied().fold(f64::INFINITY, f64::min);
+        let max = moduli.iter().copied().fold(0.0, f64::max);
+        (
+            (min.log10() - 2.0).floor().max(-300.0),
+            (max.log10() + 2.0).ceil().min(300.0),
+        )
+    };
+    let decades = (hi - lo).max(1.0);
+    let n = ((decades * POINTS_PER_DECADE as f64) as usize).clamp(2, 4000);
+    let mut grid: Vec<f64> = (0..=n)
+        .map(|k| 10f64.powf(lo + decades * k as f64 / n as f64))
+        .collect();
+    let (first, last) = (grid[0], grid[n]);
+    grid.extend(
+        extra
+            .iter()
+            .copied()
+            .filter(|w| w.is_finite() && *w > first && *w < last),
+    );
+    grid.sort_by(f64::total_cmp);
+    grid.dedup();
+    grid
+}
+
+/// The singular values of G(jω) = C (jωI − A)⁻¹ B + D at each ω of `omegas`, largest
+/// first (min(ny, nu) per point). They are the singular values of the real
+/// embedding [Re G, −Im G; Im G, Re G], each of which appears there twice.
+pub fn singular_values_response(ch: &Channel, omegas: &[f64]) -> Result<Vec<Vec<f64>>, NumError> {
+    omegas
+        .iter()
+        .map(|&w| {
+            let (re, im) = systems::freq_response(&ch.a, &ch.b, &ch.c, &ch.d, w)?;
+            let neg = im.scale(-1.0);
+            let emb = Matrix::from_blocks(&[&[&re, &neg], &[&im, &re]])?;
+            let s = systems::singular_values(&emb)?;
+            Ok(s.into_iter().step_by(2).collect())
+        })
+        .collect()
+}
+
+/// Padé 13 coefficients of exp (Higham 2005, Table 2.3 / eq. 2.5).
+const PADE13: [f64; 14] = [
+    64_764_752_532_480_000.0,
+    32_382_376_266_240_000.0,
+    7_771_770_303_897_600.0,
+    1_187_353_796_428_800.0,
+    129_060_195_264_000.0,
+    10_559_470_521_600.0,
+    670_442_572_800.0,
+    33_522_128_640.0,
+    1_323_241_920.0,
+    40_840_800.0,
+    960_960.0,
+    16_380.0,
+    182.0,
+    1.0,
+];
+
+/// θ₁₃ of Higham 2005 (Table 2.3): ‖2⁻ˢA‖₁ ≤ θ₁₃ keeps the Padé 13 error below u.
+const THETA13: f64 = 5.371_920_351_148_152;
+
+fn norm1(m: &Mat<f64>) -> f64 {
+    (0..m.ncols())
+        .map(|j| (0..m.nrows()).map(|i| m[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// The matrix exponential e^A: scaling and squaring with the degree-13 Padé
+/// approximant (Higham 2005, "The scaling and squaring method for the matrix
+/// exponential revisited", Algorithm 2.3 at its top degree).
+pub fn expm(a: &Matrix) -> Result<Matrix, NumError> {
+    let n = require_square(a, "A")?;
+    require_finite(a, "A")?;
+    if n == 0 {
+        return Ok(Matrix::zeros(0, 0));
+    }
+    let a = to_faer(a);
+    let norm = norm1(&a);
+    let s = if norm > THETA13 {
+        ((norm / THETA13).log2().ceil() as i32).clamp(0, 2000)
+    } else {
+        0
+    };
+    let a = &a * faer::Scale(0.5f64.powi(s));
+    let id = Mat::<f64>::identity(n, n);
+    let a2 = &a * &a;
+    let a4 = &a2 * &a2;
+    let a6 = &a4 * &a2;
+    let b = &PADE13;
+    let u_in = &a6
+        * (&a6 * faer::Scale(b[13]) + &a4 * faer::Scale(b[11]) + &a2 * faer::Scale(b[9]))
+        + &a6 * faer::Scale(b[7])
+        + &a4 * faer::Scale(b[5])
+        + &a2 * faer::Scale(b[3])
+        + &id * faer::Scale(b[1]);
+    let u = &a * &u_in;
+    let v = &a6 * (&a6 * faer::Scale(b[12]) + &a4 * faer::Scale(b[10]) + &a2 * faer::Scale(b[8]))
+        + &a6 * faer::Scale(b[6])
+        + &a4 * faer::Scale(b[4])
+        + &a2 * faer::Scale(b[2])
+        + &id * faer::Scale(b[0]);
+    let p = &v + &u;
+    let q = &v - &u;
+    let mut r = q.partial_piv_lu().solve(&p);
+    for _ in 0..s {
+        r = &r * &r;
+    }
+    let out = from_faer(r.as_ref());
+    if !out.is_finite() {
+        return Err(NumError::NonFinite {
+            what: "the matrix exponential (overflow)".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// The step responses of a system: `y[j][k]` is z(t_k) (ny entries) for the unit step
+/// on input j, at t_k = k·h, k = 0..=steps (z(0) = D e_j).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepResponse {
+    pub t: Vec<f64>,
+    pub y: Vec<Vec<Vec<f64>>>,
+}
+
+/// Default number of time steps of a [`step_response`].
+pub const STEPS: usize = 1000;
+
+/// A time span for step responses: 6 time constants of the slowest decaying pole
+/// (e⁻⁶ < 0.25 % of its transient left), or 6/|λ| of the slowest pole by modulus when
+/// a pole does not decay (Re λ ≥ 0), 10 s for a loop without a nonzero pole; within
+/// [10⁻¹², 10¹²] s.
+pub fn step_horizon(eigenvalues: &[(f64, f64)]) -> f64 {
+    let decays = eigenvalues
+        .iter()
+        .map(|e| -e.0)
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let stuck = eigenvalues.iter().any(|e| e.0 >= 0.0);
+    let slowest_modulus = eigenvalues
+        .iter()
+        .map(|&(re, im)| re.hypot(im))
+        .filter(|m| m.is_finite() && *m > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let rate = if stuck { slowest_modulus } else { decays };
+    if rate.is_finite() {
+        (6.0 / rate).clamp(1e-12, 1e12)
+    } else {
+        10.0
+    }
+}
+
+/// Step responses over [0, t_end] in `steps` steps by exact discretisation: with
+/// h = t_end/steps, exp([A, B; 0, 0]·h) = [Φ, Γ; 0, I] with Φ = e^{Ah} and
+/// Γ = ∫₀ʰ e^{As} ds B (Van Loan 1978), so x_{k+1} = Φ x_k + Γ e_j holds exactly for a
+/// held input (a step is one), whatever the stiffness; z_k = C x_k + D e_j.
+pub fn step_response(ch: &Channel, t_end: f64, steps: usize) -> Result<StepResponse, NumError> {
+    let (a, b, c, d) = (&ch.a, &ch.b, &ch.c, &ch.d);
+    let n = require_square(a, "A")?;
+    for (m, what, rows, cols) in [
+        (b, "B", n, b.cols),
+        (c, "C", c.rows, n),
+        (d, "D", c.rows, b.cols),
+    ] {
+        require_finite(m, what)?;
+        if m.shape() != (rows, cols) {
+            return Err(NumError::Shape {
+                what: what.into(),
+                expected: lmi_ir::matrix::shape_str(rows, cols),
+                found: lmi_ir::matrix::shape_str(m.rows, m.cols),
+            });
+        }
+    }
+    if !(t_end.is_finite() && t_end > 0.0) || steps == 0 {
+        return Err(NumError::NonFinite {
+            what: "the time span of the step response".into(),
+        });
+    }
+    let (nu, ny) = (b.cols, c.rows);
+    let h = t_end / steps as f64;
+    let aug = Matrix::from_blocks(&[
+        &[&a.scale(h), &b.scale(h)],
+        &[&Matrix::zeros(nu, n), &Matrix::zeros(nu, nu)],
+    ])?;
+    let e = expm(&aug)?;
+    let phi = e.block(0, 0, n, n);
+    let gamma = e.block(0, n, n, nu);
+    let t = (0..=steps).map(|k| k as f64 * h).collect();
+    let mut y = Vec::with_capacity(nu);
+    for j in 0..nu {
+        let gj: Vec<f64> = (0..n).map(|i| gamma.get(i, j)).collect();
+        let mut x = vec![0.0; n];
+        let mut yj = Vec::with_capacity(steps + 1);
+        for _ in 0..=steps {
+            yj.push(
+                (0..ny)
+                    .map(|i| d.get(i, j) + (0..n).map(|l| c.get(i, l) * x[l]).sum::<f64>())
+                    .collect(),
+            );
+            x = (0..n)
+                .map(|i| gj[i] + (0..n).map(|l| phi.get(i, l) * x[l]).sum::<f64>())
+                .collect();
+        }
+        y.push(yj);
+    }
+    Ok(StepResponse { t, y })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ch(a: Matrix, b: Matrix, c: Matrix, d: Matrix) -> Channel {
+        Channel {
+            constraint: "perf".into(),
+            a,
+            b,
+            c,
+            d,
+            bound: 1.0,
+        }
+    }
+
+    fn m(rows: &[&[f64]]) -> Matrix {
+        Matrix::from_rows(rows).unwrap()
+    }
+
+    /// G(s) = 1/(s + a): |G(jω)| = 1/|jω + a| = 1/sqrt(ω² + a²) (by hand).
+    #[test]
+    fn first_order_sigma_is_one_over_the_distance_to_the_pole() {
+        let a = 3.0;
+        let g = ch(m(&[&[-a]]), m(&[&[1.0]]), m(&[&[1.0]]), m(&[&[0.0]]));
+        let w = [0.0, 0.1, 3.0, 100.0, 1e6];
+        let s = singular_values_response(&g, &w).unwrap();
+        for (wk, sk) in w.iter().zip(&s) {
+            let exact = 1.0 / (wk * wk + a * a).sqrt();
+            assert_eq!(sk.len(), 1);
+            assert!(
+                (sk[0] - exact).abs() <= 1e-13 * exact,
+                "{wk}: {sk:?} vs {exact}"
+            );
+        }
+    }
+
+    /// G(s) = 1/(s + a) with a unit step: y(t) = ∫₀ᵗ e^{−a(t−τ)} dτ = (1 − e^{−at})/a;
+    /// with C = a the response is 1 − e^{−at} (by hand).
+    #[test]
+    fn first_order_step_is_one_minus_an_exponential() {
+        let a = 2.0;
+        let g = ch(m(&[&[-a]]), m(&[&[1.0]]), m(&[&[a]]), m(&[&[0.0]]));
+        let t_end = step_horizon(&[(-a, 0.0)]);
+        assert_eq!(t_end, 3.0); // 6 / a
+        let r = step_response(&g, t_end, 300).unwrap();
+        assert_eq!(r.t.len(), 301);
+        for (t, y) in r.t.iter().zip(&r.y[0]) {
+            let exact = 1.0 - (-a * t).exp();
+            assert!((y[0] - exact).abs() < 1e-13, "t = {t}: {} vs {exact}", y[0]);
+        }
+    }
+
+    /// G(s) = ωn²/(s² + 2ζωn s + ωn²): |G(jω)|² = ωn⁴/((ωn² − ω²)² + 4ζ²ωn²ω²). With
+    /// u = ω², d/du of the denominator is −2(ωn² − u) + 4ζ²ωn² = 0 at u = ωn²(1 − 2ζ²),
+    /// where the denominator is 4ζ⁴ωn⁴ + 4ζ²ωn⁴(1 − 2ζ²) = 4ζ²(1 − ζ²)ωn⁴: the peak is
+    /// 1/(2ζ sqrt(1 − ζ²)) at ω = ωn sqrt(1 − 2ζ²) (ζ < 1/√2). The Hamiltonian norm
+    /// of `norms` (independent of the grid) and the grid's maximum both agree.
+    #[test]
+    fn second_order_peak_matches_the_closed_form() {
+        let (wn, z) = (5.0f64, 0.1f64);
+        let g = ch(
+            m(&[&[0.0, 1.0], &[-wn * wn, -2.0 * z * wn]]),
+            m(&[&[0.0], &[1.0]]),
+            m(&[&[wn * wn, 0.0]]),
+            m(&[&[0.0]]),
+        );
+        let peak = 1.0 / (2.0 * z * (1.0 - z * z).sqrt());
+        let w_peak = wn * (1.0 - 2.0 * z * z).sqrt();
+        let at = singular_values_response(&g, &[w_peak]).unwrap();
+        assert!(
+            (at[0][0] - peak).abs() < 1e-12 * peak,
+            "{} vs {peak}",
+            at[0][0]
+        );
+        let h = systems::hinf_norm(&g.a, &g.b, &g.c, &g.d).unwrap();
+        assert!((h.value - peak).abs() < 1e-8 * peak);
+        assert!((h.peak_frequency - w_peak).abs() < 1e-4 * w_peak);
+        let eigs = systems::eigenvalues(&g.a).unwrap();
+        let grid = frequency_grid(&eigs, &[h.peak_frequency]);
+        assert!(grid.windows(2).all(|p| p[0] < p[1]));
+        assert!(grid.contains(&h.peak_frequency));
+        // |λ| = ωn = 5: two decades either side, rounded out to whole decades.
+        assert!((grid[0] - 1e-2).abs() < 1e-15 && (grid[grid.len() - 1] - 1e3).abs() < 1e-9);
+        let s = singular_values_response(&g, &grid).unwrap();
+        let max = s.iter().map(|v| v[0]).fold(0.0, f64::max);
+        assert!((max - peak).abs() < 1e-8 * peak, "{max} vs {peak}");
+    }
+
+    /// Two inputs, two outputs: G = diag(1/(s+1), 2/(s+3)) has σ = {1/sqrt(ω²+1),
+    /// 2/sqrt(ω²+9)}, sorted (by hand); at ω = 0 that is {1, 2/3}.
+    #[test]
+    fn every_singular_value_of_a_diagonal_system() {
+        let g = ch(
+            m(&[&[-1.0, 0.0], &[0.0, -3.0]]),
+            Matrix::eye(2),
+            m(&[&[1.0, 0.0], &[0.0, 2.0]]),
+            Matrix::zeros(2, 2),
+        );
+        for w in [0.0, 1.0, 10.0] {
+            let s = singular_values_response(&g, &[w]).unwrap().remove(0);
+            let mut e = [1.0 / (w * w + 1.0f64).sqrt(), 2.0 / (w * w + 9.0f64).sqrt()];
+            e.sort_by(|x, y| y.total_cmp(x));
+            assert_eq!(s.len(), 2);
+            for (x, y) in s.iter().zip(&e) {
+                assert!((x - y).abs() < 1e-14, "{w}: {s:?} vs {e:?}");
+            }
+        }
+    }
+
+    /// A stiff pair, poles −a = −1 and −b = −10⁶: G(s) = ab/((s + a)(s + b)), by
+    /// partial fractions the step response is y(t) = 1 − (b e^{−at} − a e^{−bt})/(b − a)
+    /// (by hand: y(0) = 0, y' (0) = 0, y(∞) = 1). The step h = 6/1000 is 6000 times
+    /// the fast time constant (explicit Euler would multiply the fast mode by
+    /// |1 − 6000| per step); the exact discretisation stays accurate to 1e-9: the
+    /// companion realisation's eigenvector basis has a condition number of about
+    /// b = 10⁶, so u·10⁶ ≈ 2e-10 is the accuracy any method gets from these data
+    /// (measured: 9e-11).
+    #[test]
+    fn a_stiff_pair_still_gives_the_exact_step_response() {
+        let (a, b) = (1.0, 1e6);
+        let g = ch(
+            m(&[&[0.0, 1.0], &[-a * b, -(a + b)]]),
+            m(&[&[0.0], &[1.0]]),
+            m(&[&[a * b, 0.0]]),
+            m(&[&[0.0]]),
+        );
+        let t_end = step_horizon(&systems::eigenvalues(&g.a).unwrap());
+        assert!((t_end - 6.0).abs() < 1e-9, "{t_end}");
+        let r = step_response(&g, t_end, STEPS).unwrap();
+        let mut worst = 0.0f64;
+        for (t, y) in r.t.iter().zip(&r.y[0]) {
+            let exact = 1.0 - (b * (-a * t).exp() - a * (-b * t).exp()) / (b - a);
+            worst = worst.max((y[0] - exact).abs());
+        }
+        assert!(worst < 1e-9, "largest error {worst:e}");
+    }
+
+    /// e^{A} for A = [0, θ; −θ, 0] is the rotation [cos θ, sin θ; −sin θ, cos θ] (by
+    /// hand), here with a norm (θ = 40) that needs scaling and squaring.
+    #[test]
+    fn expm_of_a_rotation_generator() {
+        let th = 40.0f64;
+        let e = expm(&m(&[&[0.0, th], &[-th, 0.0]])).unwrap();
+        let exact = [th.cos(), th.sin(), -th.sin(), th.cos()];
+        for (x, y) in e.data.iter().zip(&exact) {
+            assert!((x - y).abs() < 1e-12, "{:?} vs {exact:?}", e.data);
+        }
+        assert!(expm(&m(&[&[f64::NAN]])).is_err());
+        assert!(expm(&m(&[&[1.0, 2.0]])).is_err());
+    }
+
+    /// D feeds through at once: G = 1/(s+1) + 2 has y(0) = 2, y(∞) = 3 (by hand).
+    #[test]
+    fn feedthrough_appears_at_time_zero() {
+        let g = ch(m(&[&[-1.0]]), m(&[&[1.0]]), m(&[&[1.0]]), m(&[&[2.0]]));
+        let r = step_response(&g, 40.0, 100).unwrap();
+        assert_eq!(r.y[0][0][0], 2.0);
+        assert!((r.y[0][100][0] - 3.0).abs() < 1e-15 + (-40.0f64).exp());
+    }
+
+    /// The horizon: the slowest decaying pole sets it; a pole on the axis falls back to
+    /// the slowest modulus; no pole at all gives 10 s (the documented rules).
+    #[test]
+    fn step_horizons() {
+        assert_eq!(
+            step_horizon(&[(-1e6, 0.0), (-0.5, 2.0), (-0.5, -2.0)]),
+            12.0
+        );
+        assert_eq!(step_horizon(&[(0.0, 3.0), (0.0, -3.0)]), 2.0);
+        assert_eq!(step_horizon(&[]), 10.0);
+        assert_eq!(step_horizon(&[(0.0, 0.0)]), 10.0);
+    }
+}
