@@ -194,6 +194,41 @@ fn simulate_writes_every_file_and_a_summary() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Same input, same bytes: two runs of the same simulation give identical figures (no
+/// hash-map order, clock or address reaches them).
+#[test]
+fn figures_are_deterministic() {
+    let run = |name: &str| {
+        let dir = tmpdir(name);
+        let a = SimulateArgs {
+            design: Some("pd".into()),
+            params: None,
+            trajectory: TrajectoryChoice::Sine,
+            amplitude: 0.1,
+            frequency: 0.5,
+            duration: Some(1.0),
+            dt: 1e-2,
+            out_dir: dir.clone(),
+            no_plots: false,
+            disturbance_offset: 0.0,
+            disturbance_amplitude: 0.0,
+            disturbance_frequency: 0.0,
+            rtol: 1e-10,
+            max_step: 1e-2,
+            quiet: true,
+        };
+        run_simulate(&a).unwrap();
+        let png = std::fs::read(dir.join("sine.png")).unwrap();
+        let svg = std::fs::read(dir.join("sine.svg")).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        (png, svg)
+    };
+    let (png1, svg1) = run("det1");
+    let (png2, svg2) = run("det2");
+    assert!(png1 == png2, "the PNGs differ");
+    assert!(svg1 == svg2, "the SVGs differ");
+}
+
 #[test]
 fn an_interrupted_run_leaves_no_temporary_file() {
     // A long friction run (9·10⁶ rows streamed into the temporary CSV), interrupted
