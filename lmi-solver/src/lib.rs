@@ -20,6 +20,7 @@ pub use lmi_lapack as lapack;
 pub mod certificate;
 pub mod compile;
 pub mod conic;
+pub mod duals;
 pub mod eliminate;
 pub mod export;
 pub mod multipliers;
@@ -39,6 +40,7 @@ use std::time::Instant;
 use lmi_ir::ir::LmiProblem;
 
 pub use compile::{CompileError, Compiled, compile};
+pub use duals::{ConstraintDualReport, DualValues, constraint_duals};
 pub use report::{SolveSection, exit_code, report_text};
 pub use retrieve::{Solution, retrieve};
 pub use solve::{RawSolution, SolveError, SolverSettings, Status, solve};
