@@ -11,6 +11,8 @@ pub mod explain;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod pipeline;
+#[cfg(feature = "plots")]
+pub mod plots;
 pub mod report;
 #[cfg(feature = "simulate")]
 pub mod simulate;
@@ -204,24 +206,7 @@ pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    // Created exclusively (O_EXCL): never an existing file, and never through a link
-    // someone planted at the temporary name.
-    let (tmp, mut f) = (0..100)
-        .find_map(|k| {
-            let t = dir.join(format!(".{name}.tmp{}-{k}", std::process::id()));
-            match std::fs::OpenOptions::new()
-                .write(true)
-                .create_new(true)
-                .open(&t)
-            {
-                Ok(f) => Some(Ok((t, f))),
-                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => None,
-                Err(e) => Some(Err(e)),
-            }
-        })
-        .unwrap_or_else(|| Err(std::io::Error::other("no free temporary name beside it")))
-        .map_err(fail)?;
-    pending(Some(tmp.clone()), None);
+    let (tmp, mut f) = exclusive_temp(&dir, &name, "").map_err(fail)?;
     let result = (|| {
         f.write_all(contents.as_bytes())?;
         // An existing OUT keeps its permissions.
@@ -238,6 +223,103 @@ pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
         return Err(fail(e));
     }
     Ok(())
+}
+
+/// A temporary file `.NAME.tmpPID-K` + `suffix` in `dir`, created exclusively
+/// (O_EXCL: never an existing file, and never through a link someone planted at the
+/// temporary name) and registered for removal on interruption.
+fn exclusive_temp(
+    dir: &std::path::Path,
+    name: &str,
+    suffix: &str,
+) -> std::io::Result<(std::path::PathBuf, std::fs::File)> {
+    let (tmp, f) = (0..100)
+        .find_map(|k| {
+            let t = dir.join(format!(".{name}.tmp{}-{k}{suffix}", std::process::id()));
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&t)
+            {
+                Ok(f) => Some(Ok((t, f))),
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => None,
+                Err(e) => Some(Err(e)),
+            }
+        })
+        .unwrap_or_else(|| Err(std::io::Error::other("no free temporary name beside it")))?;
+    pending(Some(tmp.clone()), None);
+    Ok((tmp, f))
+}
+
+/// A temporary file beside a destination, for an encoder that writes a path itself
+/// (plotters' PNG encoder): created exclusively and empty, with the destination's
+/// extension (the encoder picks its format by it), removed on interruption
+/// ([`remove_pending_outputs`]) and when dropped uncommitted; [`ReservedOutput::commit`]
+/// renames it over the destination, so a failed run leaves no half-written file.
+pub struct ReservedOutput {
+    tmp: std::path::PathBuf,
+    dest: std::path::PathBuf,
+    committed: bool,
+}
+
+impl ReservedOutput {
+    /// Reserve the temporary file for `dest` (a regular file or a new name; a symlinked
+    /// `dest` stays a link, its target is replaced).
+    pub fn new(dest: &std::path::Path) -> Result<ReservedOutput, OutputError> {
+        let fail = |e: std::io::Error| {
+            OutputError::Failed(format!("cannot write `{}`: {e}", dest.display()))
+        };
+        let p = follow_symlinks(dest).map_err(fail)?;
+        if std::fs::metadata(&p).is_ok_and(|m| !m.is_file() || m.permissions().readonly()) {
+            return Err(OutputError::Failed(format!(
+                "cannot write `{}`: it is not a writable regular file",
+                dest.display()
+            )));
+        }
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => std::path::PathBuf::from("."),
+        };
+        let name = p
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let ext = p
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        let (tmp, _) = exclusive_temp(&dir, &name, &ext).map_err(fail)?;
+        Ok(ReservedOutput {
+            tmp,
+            dest: p,
+            committed: false,
+        })
+    }
+
+    /// The temporary path to write.
+    pub fn temp_path(&self) -> &std::path::Path {
+        &self.tmp
+    }
+
+    /// Rename the written temporary file over the destination.
+    pub fn commit(mut self) -> Result<(), OutputError> {
+        let result = std::fs::File::open(&self.tmp)
+            .and_then(|f| f.sync_all())
+            .and_then(|()| std::fs::rename(&self.tmp, &self.dest));
+        self.committed = result.is_ok();
+        result.map_err(|e| {
+            OutputError::Failed(format!("cannot write `{}`: {e}", self.dest.display()))
+        })
+    }
+}
+
+impl Drop for ReservedOutput {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        pending(None, Some(&self.tmp));
+    }
 }
 
 /// `path` with its symlinks followed (at most 40, as the kernel does), relative links

@@ -54,6 +54,12 @@ struct SolveArgs {
     /// Do not look for the conflicting constraints of an infeasible problem.
     #[arg(long)]
     no_explain: bool,
+    /// Draw every recovered controller into DIR (created if missing): pole map with the
+    /// spec's regions, singular values of each H-infinity channel, step responses;
+    /// `<synth>_poles`, `<synth>_sigma_<constraint>`, `<synth>_step`, each PNG and SVG.
+    #[cfg(feature = "plots")]
+    #[arg(long, value_name = "DIR")]
+    plots: Option<String>,
 }
 
 #[derive(Args, Clone)]

@@ -19,6 +19,10 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
     if let Some(Err(e)) = a.json.as_deref().map(lmi::check_output_path) {
         return e.report();
     }
+    #[cfg(feature = "plots")]
+    if let Some(Err(e)) = a.plots.as_deref().map(lmi::plots::check_dir) {
+        return e.report();
+    }
     let mut options = a.options.clone();
     if a.verbose {
         options.push("verbose=true".into());
@@ -70,6 +74,13 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
     }
     if let Some(out) = &a.json
         && let Err(e) = lmi::write_atomic(out, &report.to_json())
+    {
+        return e.report();
+    }
+    #[cfg(feature = "plots")]
+    if let Some(dir) = &a.plots
+        && let Err(e) =
+            lmi::plots::write_plots(&a.spec.file, &text, &params, &options, &run, dir, a.quiet)
     {
         return e.report();
     }
