@@ -93,6 +93,11 @@ fn params_at(r: &BisectRequest<'_>, value: f64) -> Vec<ParamSource> {
 }
 
 fn probe(r: &BisectRequest<'_>, value: f64) -> Result<Probe, String> {
+    crate::progress::say(format!(
+        "bisecting `{}`: solving at {}",
+        r.param,
+        lmi_dsl::numfmt::fmt_value(value)
+    ));
     let (param, options, boundary) = (r.param, r.options, r.boundary);
     match pipeline::solve_model(r.model, &params_at(r, value), options) {
         Ok(run) => {

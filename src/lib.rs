@@ -11,9 +11,11 @@ pub mod explain;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod pipeline;
+pub mod progress;
 #[cfg(feature = "plots")]
 pub mod plots;
 pub mod report;
+pub mod summary;
 #[cfg(feature = "simulate")]
 pub mod simulate;
 

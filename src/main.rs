@@ -42,11 +42,13 @@ struct SolveArgs {
     /// Override a solver option: `--option tol_gap_rel=1e-9`, `--option direct_solver=qdldl`.
     #[arg(long = "option", value_name = "NAME=VALUE")]
     options: Vec<String>,
-    /// Write the machine-readable report (`lmi-report/1`) to OUT (`-` for stdout).
+    /// Write the machine-readable report (`lmi-report/4`) to OUT (`-` for stdout).
     #[arg(long, value_name = "OUT")]
     json: Option<String>,
-    /// Print Clarabel's iteration log on stderr (as `option verbose = true`).
-    #[arg(long)]
+    /// Print the full evidence after the verdict: each constraint's check and proof,
+    /// the solver's attempts, the controller checks in original coordinates.
+    /// (Clarabel's own iteration log: `--option verbose=true`.)
+    #[arg(long, short)]
     verbose: bool,
     /// Do not print the text report (with `--json -`, only JSON goes to stdout).
     #[arg(long)]
@@ -97,20 +99,42 @@ enum BoundaryArg {
     Verified,
 }
 
+/// `lmi simulate SPEC --out-dir DIR`: the GMS friction servo only (paper Sections 3
+/// and 5; `examples/gms-sim`), not any spec with a `synth`.
 #[cfg(feature = "simulate")]
 #[derive(Args, Clone)]
+#[command(after_long_help = SIMULATE_AFTER_HELP)]
 struct SimulateCmdArgs {
+    /// The `.lmi` spec file, param overrides and colour (as for `solve`). It must be a
+    /// GMS servo spec like `specs/gms_servo.lmi`; any other is refused with what it
+    /// lacks (exit 2), before any solve.
     #[command(flatten)]
     spec: SpecArgs,
     /// Override a solver option, as for `solve`.
     #[arg(long = "option", value_name = "NAME=VALUE")]
     options: Vec<String>,
-    /// Simulate even when the controller is not verified (the report says so).
+    /// Simulate even when `lmi solve` would not verify the controller (its exit code
+    /// is not 0); a warning on stderr says so. Without it such a run stops with that
+    /// exit code.
     #[arg(long)]
     unverified: bool,
     #[command(flatten)]
     sim: gms_sim::cli::SimulateArgs,
 }
+
+/// The end of `lmi simulate --help`: what the spec must provide and what comes out.
+#[cfg(feature = "simulate")]
+const SIMULATE_AFTER_HELP: &str = "\
+The spec must be a GMS servo spec (as specs/gms_servo.lmi): scalar params `m` [kg] and `ks` [1/s], \
+a `synth K: outfb(A, B, C)` with A 2x2, B 2x(N+1), C 2x2 (the compensator), and a scalar \
+`synth L: pgain(A0, B0)` (the velocity observer gain kappa). Any other spec is refused (exit 2).
+
+Example: lmi simulate specs/gms_servo.lmi --set r=2000 --trajectory sine --out-dir out/
+
+Writes to DIR: {sine,quadratic}_{observer,uncompensated,true_velocity}.csv, {sine,quadratic}.png and .svg, \
+summary.csv; prints the summary table on stdout. Exit codes: 0 done, 1 input error, 2 usage error \
+(including a spec that is not a servo spec), 3/4 the spec's `lmi solve` code when its controller is \
+not verified (unless --unverified).";
 
 #[derive(Clone, Copy, ValueEnum)]
 enum Color {
@@ -153,7 +177,7 @@ enum Cmd {
     Solve(SolveArgs),
     /// Find the value of a scalar param where the spec switches between feasible and infeasible.
     Bisect(BisectArgs),
-    /// Solve a GMS servo spec and simulate the nonlinear servo with its verified controller.
+    /// Solve a GMS servo spec and simulate the friction servo with its verified controller (needs --out-dir).
     #[cfg(feature = "simulate")]
     Simulate(SimulateCmdArgs),
     /// The GMS friction model alone: imposed motion, applied force or a stick-slip rig.

@@ -138,6 +138,7 @@ fn solve_model_since(
     let t1 = Instant::now();
     let controllers = match (&outcome.solution, outcome.status().has_primal_point()) {
         (Some(sol), true) if !problem.synths.is_empty() => {
+            crate::progress::say("checking the recovered controllers");
             crate::controller::recover_and_check(model, params, problem, &sol.x, &settings)
         }
         _ => crate::controller::ControllerReport::default(),

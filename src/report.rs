@@ -19,10 +19,11 @@ use serde::{Deserialize, Serialize};
 use crate::controller::{self, ControllerReport, Recovered};
 use crate::explain::Conflict;
 use crate::pipeline::{self, StageTimes};
+use crate::summary::Summary;
 
 /// Version tag of the JSON report; bumped whenever its schema changes (a test holds
 /// the schema's fingerprint for each format).
-pub const REPORT_FORMAT: &str = "lmi-report/3";
+pub const REPORT_FORMAT: &str = "lmi-report/4";
 
 /// The report of one `lmi solve --json`: the verdict, the solve and its verification,
 /// the recovered controllers and their checks, and the conflict of an infeasible
@@ -30,9 +31,12 @@ pub const REPORT_FORMAT: &str = "lmi-report/3";
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[schemars(title = "lmi-report")]
 pub struct Report {
-    /// `lmi-report/3`.
+    /// `lmi-report/4`.
     pub format: String,
     pub file: String,
+    /// The verdict in plain words, its reason and the next steps: the opening block
+    /// of the text report ([`Summary`]).
+    pub summary: Summary,
     /// The verdict of the whole run (solve, verification and controllers).
     pub status: Status,
     /// `status` is `solved`: the point holds every original constraint (at least
@@ -232,6 +236,7 @@ impl Report {
         Report {
             format: REPORT_FORMAT.to_string(),
             file: problem.file.clone(),
+            summary: Summary::placeholder(),
             status,
             verified: status == Status::Solved,
             exit_code: status.exit_code(),
@@ -243,6 +248,14 @@ impl Report {
             conflict,
             error: None,
         }
+        .summarised()
+    }
+
+    /// The report with its [`Summary`] computed from the rest.
+    fn summarised(mut self) -> Report {
+        self.summary = Summary::of(&self);
+        debug_assert_eq!(self.summary.verdict.exit_code(), self.exit_code);
+        self
     }
 
     /// The report of a run of `file` that produced no outcome: the solver failed or
@@ -252,6 +265,7 @@ impl Report {
         Report {
             format: REPORT_FORMAT.to_string(),
             file: file.to_string(),
+            summary: Summary::placeholder(),
             status,
             verified: false,
             exit_code: status.exit_code(),
@@ -263,6 +277,7 @@ impl Report {
             conflict: None,
             error: Some(error.to_string()),
         }
+        .summarised()
     }
 
     /// The JSON text, pretty-printed, with a final newline.
@@ -272,8 +287,18 @@ impl Report {
         s
     }
 
-    /// The readable report: the solve, the controllers and the conflict.
-    pub fn render_text(&self) -> String {
+    /// The readable report: the verdict block ([`Summary::render`]); with `verbose`,
+    /// then the evidence: the solve, the controllers and their checks, the conflict.
+    pub fn render_text(&self, verbose: bool) -> String {
+        let summary = self.summary.render(self, verbose);
+        if !verbose {
+            return summary;
+        }
+        format!("{summary}\n{}", self.evidence_text())
+    }
+
+    /// The full evidence of `--verbose`.
+    fn evidence_text(&self) -> String {
         let t = &self.timings;
         let times = lmi_solver::Timings {
             compile_s: t.compile_s,

@@ -100,8 +100,9 @@ fn tiny_coefficient_is_not_infeasible() {
         // A true bound: x = 1e110 is feasible.
         assert!(c.radius <= 1e110 && c.radius > 1e100, "radius {}", c.radius);
         assert_eq!(json(&run)["status"], "no_point_within");
-        let (code, stdout, _) = lmi(&["solve", &spec("tiny_coefficient.lmi")]);
+        let (code, stdout, _) = lmi(&["solve", &spec("tiny_coefficient.lmi"), "--verbose"]);
         assert_eq!(code, 4);
+        assert!(stdout.contains(": not verified\n"), "{stdout}");
         assert!(stdout.contains("status: no_point_within"), "{stdout}");
         assert!(
             stdout.contains("no feasible point with |x|_inf < 1e110"),
@@ -133,8 +134,9 @@ fn infeasible_2x2_lmi_is_proved() {
     let run = solve(&spec("infeasible_2x2.lmi"), &[], &[]);
     assert_eq!(claim(&run), Some(Claim::Infeasible));
     assert_eq!(run.exit_code(), 3);
-    let (code, stdout, _) = lmi(&["solve", &spec("infeasible_2x2.lmi")]);
+    let (code, stdout, _) = lmi(&["solve", &spec("infeasible_2x2.lmi"), "--verbose"]);
     assert_eq!(code, 3);
+    assert!(stdout.contains(": infeasible — certified\n"), "{stdout}");
     assert!(stdout.contains("status: infeasible"), "{stdout}");
     assert!(
         stdout.contains("infeasibility proved (exact certificate)"),

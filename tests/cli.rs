@@ -62,10 +62,15 @@ fn solve_writes_the_json_report() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(stdout.contains("verified: yes"));
+    // The verdict first, in the words the JSON carries.
+    assert!(
+        stdout.starts_with("specs/lyapunov_2x2.lmi: verified optimal\n"),
+        "{stdout}"
+    );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    assert_eq!(v["format"], "lmi-report/3");
+    assert_eq!(v["format"], "lmi-report/4");
+    assert_eq!(v["summary"]["verdict"], "verified optimal");
     assert_eq!(v["status"], "solved");
     assert_eq!(v["verified"], true);
     assert_eq!(v["exit_code"], 0);
@@ -126,7 +131,18 @@ fn infeasible_exits_3_and_names_the_conflict() {
         out.to_str().unwrap(),
     ]);
     assert_eq!(code, 3);
-    assert!(stdout.contains("conflicting constraints"));
+    // By hand: x >= 1 and x <= 0 contradict; x <= 10 is redundant.
+    assert!(
+        stdout.starts_with(&format!(
+            "{}: infeasible — certified\n  an exactly checked certificate proves that `lo` and `hi` cannot hold together\n",
+            spec.display()
+        )),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("next step: relax one of `lo` and `hi`"),
+        "{stdout}"
+    );
     let v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["status"], "infeasible");
@@ -224,9 +240,9 @@ fn good_overrides_solve_the_whole_problem() {
     let (code, out, err) = lmi(&["solve", spec, "--set", "a=-1e3", "--no-explain"]);
     assert_eq!(code, 3, "{out}{err}");
     assert!(out.contains("infeasible"), "{out}");
-    let (code, out, err) = lmi(&["solve", spec, "--set", "a=3"]);
+    let (code, out, err) = lmi(&["solve", spec, "--set", "a=3", "--verbose"]);
     assert_eq!(code, 0, "{out}{err}");
-    assert!(out.contains("verified: yes"), "{out}");
+    assert!(out.contains(": verified feasible\n"), "{out}");
     assert!(out.contains("lyap") && out.contains("pos"), "{out}");
 }
 

@@ -20,6 +20,8 @@ const FORMATS: &[(&str, u64)] = &[
     // The strategy section typed (no pre-rendered `lines`), centring status and
     // iterations; Status documented from lmi-ir; `error` of a run without an outcome.
     ("lmi-report/3", 0x3e01813e8f922a86),
+    // The verdict first: `summary` (verdict words, reason, next steps).
+    ("lmi-report/4", 0x411403df762edd52),
     ("lmi-bisect/1", 0xb56feed48c0f5e92),
 ];
 
@@ -192,5 +194,5 @@ fn a_failed_run_report_validates() {
     assert_eq!(j["exit_code"], 4);
     assert_eq!(j["error"], "the solver panicked: index out of bounds");
     assert_eq!(j["point_checked"], false);
-    assert!(r.render_text().contains("failed"), "{}", r.render_text());
+    assert!(r.render_text(true).contains("failed"), "{}", r.render_text(true));
 }

@@ -90,6 +90,31 @@ pub fn fmt_report(x: f64) -> String {
     }
 }
 
+/// The SUMMARY format (the verdict block of a solve report, a glance at a design):
+/// 4 significant digits, fixed notation for decimal exponents in `-3..=3` (`0.7609`,
+/// `-1.359`, `1289`), scientific otherwise (`1.289e4`, `2.5e-7`), trailing zeros
+/// trimmed; exact integers below 10⁶ print as integers; `-0` prints as `0`. A value
+/// rounded here is always also in the full report ([`fmt_report`]) and the JSON.
+pub fn fmt_short(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return fmt_report(x);
+    }
+    if x.fract() == 0.0 && x.abs() < 1e6 {
+        return format!("{x:.0}");
+    }
+    let sci = format!("{x:.3e}");
+    let (mant, exp) = sci.split_once('e').expect("`{:e}` always has an exponent");
+    let exp: i32 = exp.parse().expect("exponent is an integer");
+    if (-3..=3).contains(&exp) {
+        let decimals = (3 - exp) as usize;
+        let fixed = format!("{x:.decimals$}");
+        let t = trim_zeros(&fixed);
+        if t == "-0" { "0".into() } else { t.to_string() }
+    } else {
+        format!("{}e{exp}", trim_zeros(mant))
+    }
+}
+
 fn trim_zeros(s: &str) -> &str {
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.')
@@ -117,6 +142,32 @@ mod tests {
         assert_eq!(fmt_value(std::f64::consts::SQRT_2), "1.414213562");
         assert_eq!(fmt_value(316.22776601683796), "316.227766");
         assert_eq!(fmt_value(-2.5e-7), "-2.5e-7");
+    }
+
+    #[test]
+    fn short_rule() {
+        // Expected strings written by hand from `fmt_short`'s documented rule.
+        let cases = [
+            (0.0, "0"),
+            (-0.0, "0"),
+            (3.0, "3"),
+            (-12.0, "-12"),
+            (0.7608871, "0.7609"),
+            (-1.359323, "-1.359"),
+            (12889.16, "1.289e4"),
+            (1288.916, "1289"),
+            (-6838681.0, "-6.839e6"),
+            (2.5e-7, "2.5e-7"),
+            (0.001, "0.001"),
+            (0.0009999, "9.999e-4"),
+            (1.0e-9, "1e-9"),
+            (0.1 + 0.2, "0.3"),
+            (-0.00002943311, "-2.943e-5"),
+            (f64::INFINITY, "inf"),
+        ];
+        for (x, want) in cases {
+            assert_eq!(fmt_short(x), want, "{x}");
+        }
     }
 
     #[test]

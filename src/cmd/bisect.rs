@@ -50,7 +50,8 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
         );
         return ExitCode::from(1);
     }
-    match lmi::bisect::bisect(&lmi::bisect::BisectRequest {
+    let activity = lmi::progress::Activity::start("bisecting", true);
+    let result = lmi::bisect::bisect(&lmi::bisect::BisectRequest {
         model: &model,
         params: &params,
         param: &a.param,
@@ -63,7 +64,9 @@ pub fn cmd_bisect(a: &BisectArgs) -> ExitCode {
             BoundaryArg::Certified => lmi::bisect::Boundary::Certified,
             BoundaryArg::Verified => lmi::bisect::Boundary::Verified,
         },
-    }) {
+    });
+    drop(activity);
+    match result {
         Ok(b) => {
             let report = lmi::bisect::BisectReport::new(&a.spec.file, &b);
             if a.json.as_deref() == Some("-") {

@@ -23,10 +23,8 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
     if let Some(Err(e)) = a.plots.as_deref().map(lmi::plots::check_dir) {
         return e.report();
     }
-    let mut options = a.options.clone();
-    if a.verbose {
-        options.push("verbose=true".into());
-    }
+    let options = a.options.clone();
+    let activity = lmi::progress::Activity::start("solving", !a.quiet);
     let run = match pipeline::solve_text(&a.spec.file, &text, &params, &options) {
         Ok(r) => r,
         Err(RunFailure::Input(c)) => {
@@ -60,15 +58,18 @@ pub fn cmd_solve(a: &SolveArgs) -> ExitCode {
     show_diagnostics(&run.compilation, &a.spec);
     let problem = run.compilation.problem.as_ref().expect("solved");
     // Conflicts are searched only for a proved infeasibility.
-    let conflict = (run.outcome.infeasible_proved() && !a.no_explain)
-        .then(|| lmi::explain::conflict(problem, &run.settings));
+    let conflict = (run.outcome.infeasible_proved() && !a.no_explain).then(|| {
+        lmi::progress::say("infeasible: searching for the conflicting constraints");
+        lmi::explain::conflict(problem, &run.settings)
+    });
+    drop(activity);
     let report = lmi::report::Report::new(&run, conflict);
     // With `--json -` stdout carries the JSON alone; the readable report goes to stderr.
     let json_on_stdout = a.json.as_deref() == Some("-");
     if !a.quiet && json_on_stdout {
-        eprint!("{}", report.render_text());
+        eprint!("{}", report.render_text(a.verbose));
     } else if !a.quiet {
-        if let Err(e) = lmi::write_stdout(&report.render_text()) {
+        if let Err(e) = lmi::write_stdout(&report.render_text(a.verbose)) {
             return e.report();
         }
     }
