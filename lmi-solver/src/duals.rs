@@ -47,7 +47,15 @@
 //!   size of the terms of entry `(a,b)` of `F` at the point (`|c₀| + Σ|cᵢxᵢ|`), as a
 //!   share of the objective scale `Σᵢ|fᵢxᵢ| + Σₖ (the same sum of constraint k)` — is
 //!   at least `ACTIVE_REL`. Both sides have the units of the objective, so the share
-//!   is invariant under scaling a constraint, an unknown or the objective;
+//!   is invariant under scaling a constraint, an unknown or the objective. When every
+//!   term of the constraint vanishes at the point (an equality `D = 0` met at
+//!   `D = 0`, a homogeneous LMI whose unknowns are all zero) that sum is 0 whatever
+//!   `Z`, and the weight is taken from the stationarity equations instead: the
+//!   largest share `c_ki / (|fᵢ| + Σⱼ c_ji)` over the constraint's unknowns `i`, with
+//!   `c_ki = Σ_ab |Z_ab·M_i,ab|` constraint `k`'s part of the equation of unknown `i`
+//!   (`σfᵢ = Σₖ ⟨Zₖ, Fₖ,ᵢ⟩`; invariant under the same scalings). That share is
+//!   only as good as the multipliers of the other constraints on those unknowns: if
+//!   all of them are the solver's round-off, so is the share;
 //! - `F` at the point has a (near-)zero eigenvalue: `λ_min(D^{-1/2}(F − μD_c)D^{-1/2})
 //!   ≤ ACTIVE_REL·s`, where `D = diag(t_aa)` (the diagonal's term sizes, so the test
 //!   is invariant under diagonal congruence), `μD_c` the strict margin the solver
@@ -198,7 +206,12 @@ fn whole_outcome_unavailable(problem: &LmiProblem, outcome: &Outcome) -> Option<
             "the point did not verify against the original constraints",
         ));
     }
-    let chosen = outcome.strategy.attempts.get(outcome.strategy.chosen)?;
+    let Some(chosen) = outcome.strategy.attempts.get(outcome.strategy.chosen) else {
+        return Some(unavailable(
+            K::NoDualPoint,
+            "no solver attempt was recorded",
+        ));
+    };
     if matches!(chosen.pass, Pass::Margin | Pass::Bisection) {
         return Some(unavailable(
             K::OtherProblem,
@@ -291,6 +304,8 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             .sum()
     });
     let scale = objective_terms + weights.iter().filter(|w| w.is_finite()).sum::<f64>();
+    // The fallback for constraints whose terms all vanish at the point.
+    let pricing = Pricing::new(problem, &zs);
 
     (problem.constraints.iter().enumerate())
         .zip(zs)
@@ -299,7 +314,14 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
                 Ok(z) => z,
                 Err(why) => return blank(k, c, why),
             };
-            let dual_weight = if scale > 0.0 { weights[k] / scale } else { 0.0 };
+            let vanishing = c.matrix.entries.iter().all(|e| term_size(e, x) == 0.0);
+            let dual_weight = if vanishing {
+                pricing.share(k)
+            } else if scale > 0.0 {
+                weights[k] / scale
+            } else {
+                0.0
+            };
             let min_eig_rel = match c.relation {
                 Relation::Eq => 0.0,
                 _ => normalised_min_eig(k, c, outcome, x),
@@ -328,6 +350,69 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             }
         })
         .collect()
+}
+
+/// How the constraints price the unknowns: `c_ki = Σ_ab |Z_k,ab·M_k,i,ab|` (the size of
+/// constraint `k`'s part of the stationarity equation of unknown `i`,
+/// `σfᵢ = Σₖ ⟨Zₖ, Fₖ,ᵢ⟩`) and per unknown `|fᵢ| + Σₖ c_ki`.
+struct Pricing {
+    per_var: Vec<f64>,
+    /// `c_ki` per constraint, sparse by unknown.
+    parts: Vec<std::collections::BTreeMap<usize, f64>>,
+}
+
+impl Pricing {
+    fn new(problem: &LmiProblem, zs: &[Result<DenseMatrix, Unavailable>]) -> Self {
+        let n = problem.num_vars();
+        let mut per_var = vec![0.0; n];
+        if let Some(o) = &problem.objective {
+            for &(id, f) in &o.expr.terms {
+                if let Some(v) = per_var.get_mut(id) {
+                    *v += f.abs();
+                }
+            }
+        }
+        let mut parts = Vec::with_capacity(zs.len());
+        for (c, z) in problem.constraints.iter().zip(zs) {
+            let mut part = std::collections::BTreeMap::new();
+            let m = &c.matrix;
+            if let Ok(z) = z
+                && (m.rows, m.cols) == (z.rows, z.cols)
+            {
+                for i in 0..m.rows {
+                    for j in 0..m.cols {
+                        let zij = z.data[i * z.cols + j].abs();
+                        if zij == 0.0 {
+                            continue;
+                        }
+                        for &(id, coef) in &m.get(i, j).terms {
+                            *part.entry(id).or_insert(0.0) += zij * coef.abs();
+                        }
+                    }
+                }
+            }
+            for (&id, &v) in &part {
+                if let Some(t) = per_var.get_mut(id) {
+                    *t += v;
+                }
+            }
+            parts.push(part);
+        }
+        Pricing { per_var, parts }
+    }
+
+    /// The largest share `c_ki / (|fᵢ| + Σⱼ c_ji)` of constraint `k` over its unknowns.
+    fn share(&self, k: usize) -> f64 {
+        let Some(part) = self.parts.get(k) else {
+            return 0.0;
+        };
+        part.iter()
+            .filter_map(|(&id, &v)| {
+                let d = self.per_var.get(id).copied().unwrap_or(0.0);
+                (d > 0.0 && v.is_finite()).then(|| v / d)
+            })
+            .fold(0.0, f64::max)
+    }
 }
 
 /// `Σ_ab |Z_ab|·t_ab` with `t_ab` the term size of entry `(a,b)` at `x`.

@@ -154,6 +154,23 @@ fn scalar_equality_multiplier() {
 }
 
 #[test]
+fn equality_met_at_zero_is_priced_by_stationarity() {
+    // minimize y s.t. x = 0, y − x ≥ 1 (hand): x* = 0, y* = 1, p* = 1. L = y − λx −
+    // z(y − x − 1): ∂y: 1 − z = 0, ∂x: −λ + z = 0 ⇒ z = 1, λ = 1. x = b gives y = 1 + b:
+    // dp*/db = 1. Every term of `e` vanishes at x* = 0, so its weight comes from the
+    // stationarity equation of x, which λ and z share equally (module docs): 1/2.
+    let (_, _, d) = duals_of(
+        "var x: scalar;\nvar y: scalar;\nminimize y;\nlmi e: x == 0;\nlmi c: y - x >= 1;\n",
+    );
+    let e = get(&d, "e");
+    close(z(e, 0, 0), 1.0, 1e-6, 1.0, "λ");
+    close(e.rhs_sensitivity.unwrap().0, 1.0, 1e-6, 1.0, "dp*/db e");
+    close(e.dual_weight.0, 0.5, 1e-6, 1.0, "weight e");
+    assert!(e.active);
+    assert!(get(&d, "c").active);
+}
+
+#[test]
 fn symmetric_matrix_equality_multiplier() {
     // minimize tr(P) + 2·P12 + t s.t. P = C = [2, 1; 1, 3], t ≥ 1 (hand): p* = 5 + 2 + 1.
     // L = tr P + 2P12 + t − ⟨Λ, P − C⟩ − z(t − 1) with Λ symmetric: ∂P11: 1 − Λ11 = 0,
