@@ -465,6 +465,9 @@ fn pole_view(poles: &[(f64, f64)], regions: &[RegionBound], reach: f64, px: (u32
     }
 }
 
+/// Points in data coordinates.
+type Polyline = Vec<(f64, f64)>;
+
 /// Sutherland–Hodgman: the polygon clipped to the view rectangle.
 fn clip_polygon(poly: &[(f64, f64)], v: &View) -> Vec<(f64, f64)> {
     let edges: [(usize, f64, bool); 4] = [
@@ -527,17 +530,15 @@ fn clip_segment(a: (f64, f64), b: (f64, f64), v: &View) -> Option<((f64, f64), (
             }
         }
     }
-    (t0 <= t1).then(|| {
-        (
-            (a.0 + t0 * dx, a.1 + t0 * dy),
-            (a.0 + t1 * dx, a.1 + t1 * dy),
-        )
-    })
+    (t0 <= t1).then_some((
+        (a.0 + t0 * dx, a.1 + t0 * dy),
+        (a.0 + t1 * dx, a.1 + t1 * dy),
+    ))
 }
 
 /// A region's allowed set as a polygon (large enough to cover the view) and its
 /// boundary as polylines, and its legend text.
-fn region_shapes(rb: &RegionBound, v: &View) -> (Vec<(f64, f64)>, Vec<Vec<(f64, f64)>>, String) {
+fn region_shapes(rb: &RegionBound, v: &View) -> (Polyline, Vec<Polyline>, String) {
     let big = 4.0 * ((v.x.1 - v.x.0).abs() + (v.y.1 - v.y.0).abs() + v.x.0.abs() + v.x.1.abs());
     let (ylo, yhi) = (v.y.0 - big, v.y.1 + big);
     let name = &rb.constraint;
@@ -826,8 +827,12 @@ fn sigma_figure(
     let sigma = response::singular_values_response(ch, &omega)?;
     Ok(Figure::Sigma(SigmaData {
         title: format!(
-            "synth {synth}, `{}`: singular values of the closed loop w → z ({} inputs, {} outputs)",
-            ch.constraint, ch.b.cols, ch.c.rows
+            "synth {synth}, `{}`: singular values of the closed loop w → z ({} input{}, {} output{})",
+            ch.constraint,
+            ch.b.cols,
+            if ch.b.cols == 1 { "" } else { "s" },
+            ch.c.rows,
+            if ch.c.rows == 1 { "" } else { "s" },
         ),
         omega,
         sigma,
@@ -869,6 +874,8 @@ fn draw_sigma<DB: DrawingBackend>(
     let y0 = (y0 / 10.0).floor() * 10.0 - 5.0;
     let mut chart = ChartBuilder::on(&root)
         .margin(MARGIN)
+        // Room for the last frequency label, centred on the right edge.
+        .margin_right(3 * MARGIN)
         .x_label_area_size(X_LABELS)
         .y_label_area_size(Y_LABELS)
         .build_cartesian_2d((w0..w1).log_scale(), y0..y1)

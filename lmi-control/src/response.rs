@@ -531,6 +531,95 @@ mod tests {
         assert!((r.y[0][100][0] - 3.0).abs() < 1e-15 + (-40.0f64).exp());
     }
 
+    fn call(constraint: &str, kind: Construct, args: Vec<Option<Matrix>>) -> ConstructCall {
+        ConstructCall {
+            constraint: constraint.into(),
+            kind,
+            args,
+        }
+    }
+
+    /// The argument order of the prelude (`disk(X, PA, c, r)`, `halfplane(X, PA,
+    /// alpha)`, `hinf(PA, PB, C, D, g)`, `hinf2(.., g2)`, lmi-dsl/src/prelude.lmi) read
+    /// off the closed-loop calls; calls on another loop (a second synth), and calls
+    /// with an argument that has no closed-loop meaning, are left out; a scalar 0 D
+    /// becomes the zero block; hinf2's bound is sqrt(g2).
+    #[test]
+    fn loop_views_follow_the_prelude_and_their_loop() {
+        let a = m(&[&[-1.0, 1.0], &[0.0, -2.0]]);
+        let other = m(&[&[-20.0]]);
+        let s = |v: f64| Some(Matrix::scalar(v));
+        let (b, c) = (m(&[&[0.0], &[1.0]]), m(&[&[1.0, 0.0], &[0.0, 1.0]]));
+        let calls = vec![
+            call(
+                "d",
+                Construct::Disk,
+                vec![Some(Matrix::eye(2)), Some(a.clone()), s(-1.0), s(5.0)],
+            ),
+            call(
+                "h",
+                Construct::HalfPlane,
+                vec![Some(Matrix::eye(2)), Some(a.clone()), s(0.5)],
+            ),
+            call(
+                "o",
+                Construct::HalfPlane,
+                vec![Some(Matrix::eye(1)), Some(other.clone()), s(3.0)],
+            ),
+            call(
+                "x",
+                Construct::Sector,
+                vec![Some(Matrix::eye(2)), Some(a.clone()), None],
+            ),
+            call(
+                "p",
+                Construct::Hinf,
+                vec![
+                    Some(a.clone()),
+                    Some(b.clone()),
+                    Some(c.clone()),
+                    s(0.0),
+                    s(2.0),
+                ],
+            ),
+            call(
+                "q",
+                Construct::Hinf2,
+                vec![
+                    Some(a.clone()),
+                    Some(b.clone()),
+                    Some(c.clone()),
+                    s(0.0),
+                    s(9.0),
+                ],
+            ),
+        ];
+        let v = loop_view(&calls, &a);
+        assert_eq!(
+            v.regions,
+            vec![
+                RegionBound {
+                    constraint: "d".into(),
+                    region: Region::Disk {
+                        center: -1.0,
+                        radius: 5.0
+                    }
+                },
+                RegionBound {
+                    constraint: "h".into(),
+                    region: Region::HalfPlane { alpha: 0.5 }
+                },
+            ]
+        );
+        assert_eq!(v.channels.len(), 2);
+        assert_eq!(v.channels[0].d, Matrix::zeros(2, 1));
+        assert_eq!((v.channels[0].bound, v.channels[1].bound), (2.0, 3.0));
+        let w = loop_view(&calls, &other);
+        assert_eq!(w.regions.len(), 1);
+        assert_eq!(w.regions[0].region, Region::HalfPlane { alpha: 3.0 });
+        assert!(w.channels.is_empty());
+    }
+
     /// The horizon: the slowest decaying pole sets it; a pole on the axis falls back to
     /// the slowest modulus; no pole at all gives 10 s (the documented rules).
     #[test]
