@@ -105,9 +105,9 @@ enum BoundaryArg {
 #[derive(Args, Clone)]
 #[command(after_long_help = SIMULATE_AFTER_HELP)]
 struct SimulateCmdArgs {
-    /// The `.lmi` spec file, param overrides and colour (as for `solve`). It must be a
-    /// GMS servo spec like `specs/gms_servo.lmi`; any other is refused with what it
-    /// lacks (exit 2), before any solve.
+    // The `.lmi` spec file, param overrides and colour (as for `solve`). It must be a
+    // GMS servo spec like `specs/gms_servo.lmi`; any other is refused with what it
+    // lacks (exit 2), before any solve.
     #[command(flatten)]
     spec: SpecArgs,
     /// Override a solver option, as for `solve`.

@@ -10,7 +10,7 @@
 
 use gms_sim::GmsParams;
 use gms_sim::servo::ServoDesign;
-use lmi_dsl::ir::LmiProblem;
+use lmi_dsl::ir::{LmiProblem, SynthKind};
 
 use crate::controller::Recovered;
 use crate::pipeline::Run;
@@ -27,6 +27,78 @@ fn scalar_param(p: &LmiProblem, name: &str) -> Result<f64, String> {
 
 fn vector_param(p: &LmiProblem, name: &str) -> Option<Vec<f64>> {
     p.params.get(name).map(|m| m.data.clone())
+}
+
+/// What the servo simulation needs from a spec, for the error that lists what is missing.
+pub const SERVO_NEEDS: &str = "params `m` (the moving mass [kg]) and `ks` (the filter gain of v_f = v_d + ks e_x [1/s]) as scalars; \
+a `synth K: outfb(A, B, C)` whose plant is the servo error model (A 2x2, B 2x(N+1), C 2x2: states and measurements (e_x, e_v), inputs (u_e, u_z1..u_zN)); \
+and a `synth L: pgain(A0, B0)` with scalar A0 and B0 (its gain is the velocity observer gain kappa), as in specs/gms_servo.lmi";
+
+/// Checks, before any solve, that the compiled spec has the shape of the GMS servo that
+/// `lmi simulate` simulates: the scalar params `m` and `ks`, an `outfb` synth with a
+/// 2-state, 2-measurement plant and N + 1 >= 2 inputs, and a scalar `pgain` synth.
+/// Returns every missing piece, one per entry (empty for a servo spec).
+pub fn servo_spec_gaps(p: &LmiProblem) -> Vec<String> {
+    let mut gaps = Vec::new();
+    for name in ["m", "ks"] {
+        match p.params.get(name) {
+            Some(v) if v.rows * v.cols == 1 => {}
+            Some(v) => gaps.push(format!(
+                "param `{name}` is {}x{}, a scalar is needed",
+                v.rows, v.cols
+            )),
+            None => gaps.push(format!("no param `{name}`")),
+        }
+    }
+    let dims = |s: &lmi_dsl::ir::SynthDecl, role: &str| {
+        s.plant
+            .get(role)
+            .map(|m| (m.rows, m.cols))
+            .unwrap_or((0, 0))
+    };
+    let outfb: Vec<_> = p
+        .synths
+        .iter()
+        .filter(|s| s.kind == SynthKind::OutputFeedback)
+        .collect();
+    match outfb.as_slice() {
+        [] => gaps.push("no `outfb` synth (the servo compensator)".into()),
+        [k] => {
+            let (a, b, c) = (dims(k, "A"), dims(k, "B"), dims(k, "C"));
+            if a != (2, 2) || c != (2, 2) || b.0 != 2 || b.1 < 2 {
+                gaps.push(format!(
+                    "the plant of `outfb` synth `{}` has A {}x{}, B {}x{}, C {}x{}; the servo's is A 2x2, B 2x(N+1) with N >= 1, C 2x2",
+                    k.name, a.0, a.1, b.0, b.1, c.0, c.1
+                ));
+            }
+        }
+        _ => gaps.push(format!(
+            "{} `outfb` synths (one servo compensator is simulated)",
+            outfb.len()
+        )),
+    }
+    let pgain: Vec<_> = p
+        .synths
+        .iter()
+        .filter(|s| s.kind == SynthKind::ScalarGain)
+        .collect();
+    match pgain.as_slice() {
+        [] => gaps.push("no `pgain` synth (the velocity observer gain kappa)".into()),
+        [l] => {
+            let (a, b) = (dims(l, "A0"), dims(l, "B0"));
+            if a != (1, 1) || b != (1, 1) {
+                gaps.push(format!(
+                    "`pgain` synth `{}` has A0 {}x{}, B0 {}x{}; the observer gain kappa needs both scalar",
+                    l.name, a.0, a.1, b.0, b.1
+                ));
+            }
+        }
+        _ => gaps.push(format!(
+            "{} `pgain` synths (one observer gain is simulated)",
+            pgain.len()
+        )),
+    }
+    gaps
 }
 
 /// The simulator design from a run whose controllers were recovered.

@@ -25,7 +25,30 @@ pub fn cmd_simulate(a: &SimulateCmdArgs) -> ExitCode {
         Ok(x) => x,
         Err(code) => return code,
     };
-    let run = match pipeline::solve_text(&a.spec.file, &text, &params, &a.options) {
+    // The simulation is of the GMS servo only: a spec without its params and synths is
+    // refused before the solve, with what is missing (not after it, as a bare
+    // "no param `m`" behind an unrelated verification verdict).
+    let model = lmi_dsl::Model::parse(&a.spec.file, &text)
+        .with_limit_overrides(pipeline::limit_overrides(&a.options));
+    let compiled = model.compile(&params);
+    if let Some(problem) = compiled.problem.as_ref() {
+        let gaps = lmi::simulate::servo_spec_gaps(problem);
+        if !gaps.is_empty() {
+            eprintln!(
+                "error: `{}` is not a GMS servo spec (`lmi simulate` simulates the GMS friction servo only): {}",
+                a.spec.file,
+                gaps.join("; ")
+            );
+            eprintln!("  = note: it needs {}", lmi::simulate::SERVO_NEEDS);
+            eprintln!(
+                "  = help: `lmi solve {}` solves and checks any spec; `lmi simulate` is the GMS friction servo simulation",
+                a.spec.file
+            );
+            return ExitCode::from(2);
+        }
+    }
+    drop(compiled);
+    let run = match pipeline::solve_model(&model, &params, &a.options) {
         Ok(r) => r,
         Err(RunFailure::Input(c)) => {
             show_diagnostics(&c, &a.spec);

@@ -63,8 +63,8 @@ pub struct FrictionArgs {
     /// Output grid step [s].
     #[arg(long, value_name = "DT", default_value_t = 1e-5)]
     pub dt: f64,
-    /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-10)]
+    /// Relative tolerance of the integrator (dimensionless).
+    #[arg(long, value_name = "RTOL", default_value = "1e-10")]
     pub rtol: f64,
     /// Largest integrator step [s].
     #[arg(long, value_name = "H", default_value_t = 1e-2)]
@@ -256,64 +256,74 @@ pub fn run_friction(args: &FrictionArgs) -> Result<FrictionReport> {
 /// Which references `lmi simulate` runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum TrajectoryChoice {
-    /// The sine reference.
+    /// x_d = A sin(2π f t).
     Sine,
-    /// The quadratic back-and-forth reference.
+    /// 0 → A → 0 each period, acceleration ±16 A f² (peak speed 4 A f).
     Quadratic,
     /// Both (the paper's Figs. 3 and 4).
     Both,
 }
 
 /// `lmi simulate`: the closed loop and its two baselines (negative numbers are values,
-/// not flags).
+/// not flags). For each reference: the observer-based design, the uncompensated loop
+/// and the loop fed the true velocity, each a CSV; a figure per reference; a summary.
 #[derive(clap::Args, Clone, Debug)]
 #[command(allow_negative_numbers = true)]
 pub struct SimulateArgs {
-    /// Servo design JSON {m, ks, kappa, ac, bc, cc, dc} (matrices as arrays of rows), or `pd`
-    /// for the hand-derived PD design of `ServoDesign::hand_pd` (k_s = 5, κ = 15, ω = 20).
-    /// `lmi simulate SPEC` uses the controller synthesized from the spec instead.
+    /// Standalone `gms-sim simulate` only: the servo design JSON {m, ks, kappa, ac, bc,
+    /// cc, dc} (matrices as arrays of rows: 2x2, 2x2, (N+1)x2, (N+1)x2), or `pd` for the
+    /// hand-derived PD design of `ServoDesign::hand_pd` (ks = 5, κ = 15, ω = 20).
+    /// `lmi simulate SPEC` simulates the controller synthesized from the spec and
+    /// refuses this flag (exit 2).
     #[arg(long, value_name = "D.json|pd")]
     pub design: Option<String>,
-    /// Plant GMS parameters (JSON); default: the paper's Section 5 mono-stage set.
+    /// Plant GMS parameters (JSON: N, gamma, delta, C, fc, fs arrays of N; b, theta_s,
+    /// delta_s, m). Default: the paper's Section 5 mono-stage set; with `lmi simulate
+    /// SPEC`, that set with the spec's own m, b, gamma and delta (one friction element;
+    /// a spec with N > 1 needs this flag).
     #[arg(long, value_name = "P.json")]
     pub params: Option<PathBuf>,
-    /// Reference trajectory.
+    /// Reference trajectory x_d(t).
     #[arg(long, value_enum, default_value_t = TrajectoryChoice::Both)]
     pub trajectory: TrajectoryChoice,
-    /// Amplitude of the sine, stroke of the quadratic profile [m].
-    #[arg(long, default_value_t = 0.1)]
+    /// Amplitude A of the sine, stroke of the quadratic profile [m].
+    #[arg(long, value_name = "A", default_value_t = 0.1)]
     pub amplitude: f64,
-    /// Reference frequency [Hz].
-    #[arg(long, default_value_t = 0.5)]
+    /// Reference frequency f [Hz] (one period is 1/f).
+    #[arg(long, value_name = "F", default_value_t = 0.5)]
     pub frequency: f64,
-    /// Simulated time [s]; default five periods.
-    #[arg(long)]
+    /// Simulated time [s]. Default: five periods, 5/f (10 s at the default 0.5 Hz).
+    #[arg(long, value_name = "T")]
     pub duration: Option<f64>,
-    /// Output grid step [s].
-    #[arg(long, default_value_t = 1e-3)]
+    /// Step of the output grid of the CSVs and figures [s] (the integrator chooses its
+    /// own steps and also stops at every switch); at most 1e7 samples per run.
+    #[arg(long, value_name = "DT", default_value_t = 1e-3)]
     pub dt: f64,
-    /// Output directory (created if missing).
+    /// Output directory, required (created if missing). It receives
+    /// {sine,quadratic}_{observer,uncompensated,true_velocity}.csv, {sine,quadratic}.png
+    /// and .svg, and summary.csv; each file is written to a temporary and renamed at the
+    /// end, so a failed or interrupted run leaves none.
     #[arg(long, visible_alias = "out", value_name = "DIR")]
     pub out_dir: PathBuf,
-    /// Skip the PNG and SVG figures.
+    /// Skip the PNG and SVG figures (CSVs and summary only).
     #[arg(long)]
     pub no_plots: bool,
-    /// Constant part of the friction disturbance ω_d [N].
-    #[arg(long, default_value_t = 0.0)]
+    /// Constant part W0 of the friction disturbance ω_d(t) = W0 + W sin(2π FW t) [N].
+    #[arg(long, value_name = "W0", default_value_t = 0.0)]
     pub disturbance_offset: f64,
-    /// Amplitude of the sinusoidal part of ω_d [N].
-    #[arg(long, default_value_t = 0.0)]
+    /// Amplitude W of the sinusoidal part of ω_d [N].
+    #[arg(long, value_name = "W", default_value_t = 0.0)]
     pub disturbance_amplitude: f64,
-    /// Frequency of the sinusoidal part of ω_d [Hz].
-    #[arg(long, default_value_t = 0.0)]
+    /// Frequency FW of the sinusoidal part of ω_d [Hz].
+    #[arg(long, value_name = "FW", default_value_t = 0.0)]
     pub disturbance_frequency: f64,
-    /// Relative tolerance of the integrator.
-    #[arg(long, default_value_t = 1e-10)]
+    /// Relative tolerance of the integrator (Dormand-Prince 5(4), dimensionless).
+    #[arg(long, value_name = "RTOL", default_value = "1e-10")]
     pub rtol: f64,
     /// Largest integrator step [s].
     #[arg(long, value_name = "H", default_value_t = 1e-2)]
     pub max_step: f64,
-    /// No progress bar.
+    /// No progress bar (one is drawn on stderr only when it is a terminal).
     #[arg(long)]
     pub quiet: bool,
 }
