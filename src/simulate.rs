@@ -3,7 +3,10 @@
 //! `pgain` synth), and simulate the nonlinear servo with GMS friction on it
 //! (`examples/gms-sim`), with the baselines.
 //!
-//! Input: a solved [`pipeline::Run`]. Output: the simulator's design and plant
+//! It is the GMS servo only, not any spec with a `synth`: [`servo_spec_gaps`] lists what
+//! a compiled spec lacks of the servo's shape, and the command refuses it before solving.
+//!
+//! Input: a solved [`crate::pipeline::Run`]. Output: the simulator's design and plant
 //! parameters; the plant's GMS parameters come from `--params P.json` or, for a
 //! one-element spec, from the paper's Section 5 friction data with the spec's own `m`,
 //! `b`, `gamma` and `delta`.
