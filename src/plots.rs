@@ -905,12 +905,20 @@ fn draw_sigma<DB: DrawingBackend>(
                 None => {}
             }
         }
-        let label = if i == 0 {
-            "σ_max".to_string()
-        } else {
-            format!("σ_{}", i + 1)
-        };
-        let mut runs = runs.into_iter().filter(|r| !r.is_empty());
+        let mut runs = runs.into_iter().filter(|r| !r.is_empty()).peekable();
+        let label = format!(
+            "{}{}",
+            if i == 0 {
+                "σ_max".to_string()
+            } else {
+                format!("σ_{}", i + 1)
+            },
+            if runs.peek().is_none() {
+                " (zero or below the window everywhere)"
+            } else {
+                ""
+            }
+        );
         chart
             .draw_series(LineSeries::new(runs.next().unwrap_or_default(), style))
             .map_err(e)?
