@@ -7,7 +7,8 @@
 
 use std::fmt::Write;
 
-use lmi_dsl::numfmt::fmt_short;
+use lmi_dsl::numfmt::{fmt_report, fmt_short};
+
 use lmi_solver::report::{ConstraintVerdict, MatrixValue, Num, Status};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
@@ -142,9 +143,10 @@ impl Summary {
                         let o = s.optimality.as_ref();
                         if let Some(o) = o {
                             next_steps.push(format!(
-                                "the design is verified and usable; the optimum lies between {} (dual bound) and {} (this design); `option centre = 0.01;` re-solves near the optimum for margins, and tighter tolerances (`--option tol_gap_rel=1e-10 --option tol_feas=1e-10`) may close the gap",
-                                fmt_short(o.dual.0),
-                                fmt_short(o.primal.0)
+                                "the design is verified and usable; its objective {} is within a relative {} of the optimum (the duality gap with the dual residual included), above the tolerance {}; tighter solver tolerances (`--option tol_gap_rel=1e-10 --option tol_feas=1e-10`) may close it",
+                                fmt_report(o.primal.0),
+                                fmt_short(o.rel_gap.0),
+                                fmt_short(o.tol)
                             ));
                         }
                         (
