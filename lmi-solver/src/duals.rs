@@ -43,25 +43,33 @@
 //! # Active
 //! A constraint is `active` (binding) when both hold, with [`ACTIVE_REL`] as the one
 //! relative threshold:
-//! - its dual is not negligible: its `dual_weight` — `Σ_ab |Z_ab|·t_ab` with `t_ab` the
-//!   size of the terms of entry `(a,b)` of `F` at the point (`|c₀| + Σ|cᵢxᵢ|`), as a
-//!   share of the objective scale `Σᵢ|fᵢxᵢ| + Σₖ (the same sum of constraint k)` — is
-//!   at least `ACTIVE_REL`. Both sides have the units of the objective, so the share
-//!   is invariant under scaling a constraint, an unknown or the objective. When every
-//!   term of the constraint vanishes at the point (an equality `D = 0` met at
-//!   `D = 0`, a homogeneous LMI whose unknowns are all zero) that sum is 0 whatever
-//!   `Z`, and the weight is taken from the stationarity equations instead: the
-//!   largest share `c_ki / (|fᵢ| + Σⱼ c_ji)` over the constraint's unknowns `i`, with
-//!   `c_ki = Σ_ab |Z_ab·M_i,ab|` constraint `k`'s part of the equation of unknown `i`
-//!   (`σfᵢ = Σₖ ⟨Zₖ, Fₖ,ᵢ⟩`; invariant under the same scalings). That share is
-//!   only as good as the multipliers of the other constraints on those unknowns: if
-//!   all of them are the solver's round-off, so is the share;
+//! - its dual is not negligible: its `dual_weight`, the larger of two shares, is at
+//!   least `ACTIVE_REL`. At the point: `Σ_ab |Z_ab|·t_ab`, with `t_ab` the size of the
+//!   terms of entry `(a,b)` of `F` at the point (`|c₀| + Σ|cᵢxᵢ|`), as a share of the
+//!   objective scale `Σᵢ|fᵢxᵢ| + Σₖ (the same sum of constraint k)`. In the
+//!   stationarity equations `σfᵢ = Σₖ ⟨Zₖ, Fₖ,ᵢ⟩`: the largest share
+//!   `c_ki / (|fᵢ| + Σⱼ c_ji)` over the constraint's unknowns `i`, with
+//!   `c_ki = Σ_ab |Z_ab·M_i,ab|` constraint `k`'s part of the equation of unknown `i`.
+//!   Both are invariant under scaling a constraint, an unknown or the objective. The
+//!   first fails for a constraint whose terms vanish at the point (`y ≥ 0` at
+//!   `y* = 0`, an equality `D = 0` met at `D = 0`), the second for an unknown that
+//!   only inactive constraints price (their multipliers are the solver's round-off,
+//!   and so are their shares, though not small ones); each covers the other's case
+//!   (an unknown that only round-off prices leaves the point share negligible, and a
+//!   spurious share still needs the eigenvalue test below);
 //! - `F` at the point has a (near-)zero eigenvalue: `λ_min(D^{-1/2}(F − μD_c)D^{-1/2})
-//!   ≤ ACTIVE_REL·s`, where `D = diag(t_aa)` (the diagonal's term sizes, so the test
-//!   is invariant under diagonal congruence), `μD_c` the strict margin the solver
-//!   imposed (0 for a non-strict LMI) and `s` the largest normalised term size
-//!   `t_ab/√(t_aa t_bb)`. An equality always has a zero "eigenvalue" (it is binding
-//!   by nature; only its multiplier decides).
+//!   ≤ ACTIVE_REL·s`, where `μD_c` is the strict margin the solver imposed (0 for a
+//!   non-strict LMI), `D = diag(size(F_aa))` (so the test is invariant under
+//!   diagonal congruence) and `s` the largest normalised size
+//!   `size(F_ab)/√(D_aa·D_bb)`. The test passes when it holds for either of two
+//!   sizes of an entry: its terms at the point (`|c₀| + Σ|cᵢxᵢ|`, the verification's
+//!   measure) or its coefficients (`max(|c₀|, |cᵢ|)`, the strict margin's). The
+//!   second is needed because a bound that binds at zero (`y ≥ 0` at `y* = 0`) has no
+//!   size at the point: its value is its own size there. The coefficient size does
+//!   not see the unknowns' units, which the first condition does (an inactive
+//!   constraint's multiplier is the solver's round-off, a negligible share).
+//!   An equality always has a zero "eigenvalue" (it binds by nature; only its
+//!   multiplier decides).
 //!
 //! With `option centre`, an adopted centred point keeps the duals of the optimum it
 //! came from while the point moved into the interior: `active` is judged at the
@@ -72,7 +80,9 @@
 //! multipliers carry no sensitivity), no verified primal-dual point (infeasible,
 //! unbounded, failed), the reported point came from the margin problem or the
 //! bisection (their multipliers belong to another problem), the dual point failed
-//! the optimality check in original units ([`crate::verify::check_optimality`]), the
+//! both the optimality check in original units ([`crate::verify::check_optimality`])
+//! and the KKT conditions in the original unknowns (stationarity, complementarity,
+//! `Z ⪰ 0`, each relative to the size of its terms), the
 //! constraint was dropped at compile time (`0x0`, `0 = 0`), an eliminated equality's
 //! multiplier could not be rebuilt (checked here by stationarity in the original
 //! unknowns), or the constraint was split by the zero-diagonal reduction
@@ -227,16 +237,6 @@ fn whole_outcome_unavailable(problem: &LmiProblem, outcome: &Outcome) -> Option<
             "the solver returned no dual point",
         ));
     }
-    if !chosen.optimal() {
-        let gap = chosen.optimality.as_ref().map_or(f64::NAN, |o| o.rel_gap);
-        return Some(unavailable(
-            K::NotOptimal,
-            format!(
-                "the dual point failed the optimality check in original units (relative gap {})",
-                lmi_ir::numfmt::fmt_report(gap)
-            ),
-        ));
-    }
     None
 }
 
@@ -296,6 +296,11 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             Err(_) => 0.0,
         })
         .collect();
+    if let Some(why) = not_optimal(problem, outcome, &zs, x, sigma) {
+        return (problem.constraints.iter().enumerate())
+            .map(|(k, c)| blank(k, c, why.clone()))
+            .collect();
+    }
     let objective_terms: f64 = problem.objective.as_ref().map_or(0.0, |o| {
         o.expr
             .terms
@@ -304,7 +309,7 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             .sum()
     });
     let scale = objective_terms + weights.iter().filter(|w| w.is_finite()).sum::<f64>();
-    // The fallback for constraints whose terms all vanish at the point.
+    // The dual side of the weight: shares of the stationarity equations.
     let pricing = Pricing::new(problem, &zs);
 
     (problem.constraints.iter().enumerate())
@@ -314,14 +319,8 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
                 Ok(z) => z,
                 Err(why) => return blank(k, c, why),
             };
-            let vanishing = c.matrix.entries.iter().all(|e| term_size(e, x) == 0.0);
-            let dual_weight = if vanishing {
-                pricing.share(k)
-            } else if scale > 0.0 {
-                weights[k] / scale
-            } else {
-                0.0
-            };
+            let at_point = if scale > 0.0 { weights[k] / scale } else { 0.0 };
+            let dual_weight = at_point.max(pricing.share(k));
             let min_eig_rel = match c.relation {
                 Relation::Eq => 0.0,
                 _ => normalised_min_eig(k, c, outcome, x),
@@ -350,6 +349,159 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             }
         })
         .collect()
+}
+
+/// Why the dual point is not shown optimal, if so: the strategy's check in the
+/// solver's coordinates ([`crate::verify::check_optimality`]) passed, or else the KKT
+/// conditions hold in the original unknowns ([`kkt_residual`]) within the same
+/// tolerance. The second route covers the optimum whose objective terms all vanish
+/// in the solver's unknowns (an eliminated equality moved the objective into its
+/// constant), where the first check has no scale to be relative to.
+fn not_optimal(
+    problem: &LmiProblem,
+    outcome: &Outcome,
+    zs: &[Result<DenseMatrix, Unavailable>],
+    x: &[f64],
+    sigma: f64,
+) -> Option<Unavailable> {
+    let chosen = outcome.strategy.attempts.get(outcome.strategy.chosen)?;
+    if chosen.optimal() {
+        return None;
+    }
+    let tol = chosen.optimality_tol();
+    let kkt = kkt_residual(problem, outcome, zs, x, sigma);
+    if kkt.is_some_and(|r| r <= tol) {
+        return None;
+    }
+    let gap = chosen.optimality.as_ref().map_or(f64::NAN, |o| o.rel_gap);
+    Some(unavailable(
+        UnavailableKind::NotOptimal,
+        format!(
+            "the dual point failed the optimality check in original units (relative gap {}; KKT residual in the original unknowns {})",
+            lmi_ir::numfmt::fmt_report(gap),
+            kkt.map_or_else(|| "not computable".to_string(), lmi_ir::numfmt::fmt_report)
+        ),
+    ))
+}
+
+/// The largest relative violation of the KKT conditions at `x` with the duals `zs`,
+/// in the original unknowns and units (`None` when a constraint other than a dropped
+/// one has no dual, or there is no scale to be relative to):
+/// - stationarity `σfᵢ − Σₖ ⟨Zₖ, Fₖ,ᵢ⟩` of every unknown, relative to the size of its
+///   terms `|fᵢ| + Σₖ Σ_ab |Zₖ,ab·Fₖ,ᵢ,ab|` (0 when that is 0);
+/// - complementarity `Σₖ |⟨Zₖ, Fₖ(x) − μD_c⟩|`, relative to the objective scale of
+///   the module docs (`Σᵢ|fᵢxᵢ| + Σₖ Σ_ab |Zₖ,ab|·t_ab`);
+/// - dual feasibility of every inequality: `−λ_min(Zₖ) / max|Zₖ|` (when positive).
+fn kkt_residual(
+    problem: &LmiProblem,
+    outcome: &Outcome,
+    zs: &[Result<DenseMatrix, Unavailable>],
+    x: &[f64],
+    sigma: f64,
+) -> Option<f64> {
+    let n = problem.num_vars();
+    let mut resid = vec![0.0; n];
+    let mut size = vec![0.0; n];
+    let mut scale = 0.0;
+    if let Some(o) = &problem.objective {
+        for &(id, f) in &o.expr.terms {
+            if id < n {
+                resid[id] += sigma * f;
+                size[id] += f.abs();
+                scale += (f * x.get(id).copied().unwrap_or(0.0)).abs();
+            }
+        }
+    }
+    let mut complementarity = 0.0;
+    let mut worst: f64 = 0.0;
+    for (k, (c, z)) in problem.constraints.iter().zip(zs).enumerate() {
+        let z = match z {
+            Ok(z) => z,
+            Err(u) if u.kind == UnavailableKind::Dropped => continue,
+            Err(_) => return None,
+        };
+        let m = &c.matrix;
+        if (m.rows, m.cols) != (z.rows, z.cols) {
+            return None;
+        }
+        let sign = sign_of(c.relation);
+        let shift = strict_shift(k, c, outcome);
+        let mut pairing = 0.0;
+        for i in 0..m.rows {
+            for j in 0..m.cols {
+                let e = m.get(i, j);
+                let zij = z.data[i * z.cols + j];
+                scale += zij.abs() * term_size(e, x);
+                let margin = if i == j {
+                    shift.get(i).copied().unwrap_or(0.0)
+                } else {
+                    0.0
+                };
+                pairing += zij * (sign * eval(e, x) - margin);
+                if zij == 0.0 {
+                    continue;
+                }
+                for &(id, coef) in &e.terms {
+                    if id < n {
+                        resid[id] -= zij * sign * coef;
+                        size[id] += (zij * coef).abs();
+                    }
+                }
+            }
+        }
+        complementarity += pairing.abs();
+        if c.is_lmi() {
+            worst = worst.max(dual_infeasibility(z)?);
+        }
+    }
+    for (r, s) in resid.iter().zip(&size) {
+        if !r.is_finite() {
+            return None;
+        }
+        if *s > 0.0 {
+            worst = worst.max(r.abs() / s);
+        }
+    }
+    if !(scale > 0.0 && complementarity.is_finite()) {
+        return None;
+    }
+    Some(worst.max(complementarity / scale))
+}
+
+/// `max(0, −λ_min(Z)) / max|Z_ab|` of a symmetric `Z` (0 for `Z = 0`); `None` when
+/// the eigenvalues cannot be computed.
+fn dual_infeasibility(z: &DenseMatrix) -> Option<f64> {
+    let n = z.rows;
+    let big = z.data.iter().fold(0.0, |a: f64, v| a.max(v.abs()));
+    if big == 0.0 {
+        return Some(0.0);
+    }
+    if !big.is_finite() || z.cols != n {
+        return None;
+    }
+    let min = if n == 1 {
+        z.data[0]
+    } else {
+        let a = faer::Mat::<f64>::from_fn(n, n, |i, j| z.data[i * n + j]);
+        let ev = a.self_adjoint_eigenvalues(faer::Side::Lower).ok()?;
+        ev.iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    Some((-min).max(0.0) / big)
+}
+
+/// The diagonal `μ·d_c` of the strict margin the solver imposed on constraint `k`
+/// (empty for a non-strict LMI, an equality or a reduced constraint).
+fn strict_shift(k: usize, c: &Constraint, outcome: &Outcome) -> Vec<f64> {
+    outcome
+        .compiled
+        .provenance
+        .cones
+        .iter()
+        .find(|o| o.original == k && !o.reduced && matches!(o.cone, Cone::Psd(_) | Cone::Nonneg(_)))
+        .and_then(|o| o.margin.as_ref())
+        .filter(|mg| mg.d.len() == c.matrix.rows)
+        .map(|mg| mg.d.iter().map(|d| mg.mu * d).collect())
+        .unwrap_or_default()
 }
 
 /// How the constraints price the unknowns: `c_ki = Σ_ab |Z_k,ab·M_k,i,ab|` (the size of
@@ -517,24 +669,42 @@ fn is_entrywise_symmetric(c: &Constraint) -> bool {
     m.rows == m.cols && (0..m.rows).all(|i| (0..i).all(|j| m.get(i, j) == m.get(j, i)))
 }
 
-/// `λ_min(D^{-1/2}(F − μD_c)D^{-1/2}) / s` at `x` (module docs, "Active"); NaN when
-/// the eigenvalues cannot be computed (then the constraint is not called active).
+/// `λ_min(D^{-1/2}(F − μD_c)D^{-1/2}) / s` at `x` (module docs, "Active"), the
+/// smaller of the two sizes (at the point, in the coefficients); NaN when the
+/// eigenvalues cannot be computed (then the constraint is not called active).
 fn normalised_min_eig(k: usize, c: &Constraint, outcome: &Outcome, x: &[f64]) -> f64 {
+    let at_point = |e: &LinExpr| term_size(e, x);
+    let coefficients = |e: &LinExpr| {
+        e.terms
+            .iter()
+            .fold(e.constant.abs(), |acc, &(_, v)| acc.max(v.abs()))
+    };
+    let a = min_eig_in_sizes(k, c, outcome, x, &at_point);
+    let b = min_eig_in_sizes(k, c, outcome, x, &coefficients);
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+/// `λ_min(D^{-1/2}(F − μD_c)D^{-1/2}) / s` with `D = diag(size(F_aa))` and `s` the
+/// largest `size(F_ab)/√(D_aa D_bb)` (a zero `D_aa` takes the largest `D_bb`, or 1).
+fn min_eig_in_sizes(
+    k: usize,
+    c: &Constraint,
+    outcome: &Outcome,
+    x: &[f64],
+    size_of: &dyn Fn(&LinExpr) -> f64,
+) -> f64 {
     let m = &c.matrix;
     let n = m.rows;
     if n == 0 || m.cols != n {
         return f64::NAN;
     }
     let sign = sign_of(c.relation);
-    let margin = outcome
-        .compiled
-        .provenance
-        .cones
-        .iter()
-        .find(|o| o.original == k && !o.reduced && matches!(o.cone, Cone::Psd(_) | Cone::Nonneg(_)))
-        .and_then(|o| o.margin.clone())
-        .filter(|mg| mg.d.len() == n);
-    let diag: Vec<f64> = (0..n).map(|i| term_size(m.get(i, i), x)).collect();
+    let margin_diag = strict_shift(k, c, outcome);
+    let diag: Vec<f64> = (0..n).map(|i| size_of(m.get(i, i))).collect();
     let fallback = diag.iter().copied().fold(0.0, f64::max);
     let fallback = if fallback > 0.0 { fallback } else { 1.0 };
     let sd: Vec<f64> = diag
@@ -546,12 +716,13 @@ fn normalised_min_eig(k: usize, c: &Constraint, outcome: &Outcome, x: &[f64]) ->
     for j in 0..n {
         for i in 0..=j {
             let e = m.get(i, j);
-            let shift = match &margin {
-                Some(mg) if i == j => mg.mu * mg.d[i],
-                _ => 0.0,
+            let shift = if i == j {
+                margin_diag.get(i).copied().unwrap_or(0.0)
+            } else {
+                0.0
             };
             let v = (sign * eval(e, x) - shift) / (sd[i] * sd[j]);
-            size = size.max(term_size(e, x) / (sd[i] * sd[j]));
+            size = size.max(size_of(e) / (sd[i] * sd[j]));
             s[(i, j)] = v;
             s[(j, i)] = v;
         }

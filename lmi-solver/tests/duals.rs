@@ -171,6 +171,27 @@ fn equality_met_at_zero_is_priced_by_stationarity() {
 }
 
 #[test]
+fn equality_with_the_objective_in_the_eliminated_constant() {
+    // minimize x + 2y s.t. x + y = 4, x ≥ 0, y ≥ 0 (hand): x* = 4, y* = 0, p* = 4;
+    // as above λ = 1, z_y = 1, z_x = 0 (∂x: 1 − λ − z_x = 0 with x* > 0, ∂y: 2 − λ −
+    // z_y = 0); y ≥ b gives p* = 4 + b. After eliminating x = 4 − y the solver's
+    // objective is y + 4 with y* = 0: its own terms vanish, so the optimality check in
+    // its coordinates has no scale and the duals rest on the KKT check in the
+    // original unknowns.
+    let (_, _, d) = duals_of(
+        "var x: scalar;\nvar y: scalar;\nminimize x + 2*y;\nlmi e: x + y == 4;\nlmi px: x >= 0;\nlmi py: y >= 0;\n",
+    );
+    close(z(get(&d, "e"), 0, 0), 1.0, 1e-6, 1.0, "λ");
+    let py = get(&d, "py");
+    close(z(py, 0, 0), 1.0, 1e-6, 1.0, "Z py");
+    close(py.rhs_sensitivity.unwrap().0, 1.0, 1e-6, 1.0, "dp*/db py");
+    assert!(py.active, "{py:?}");
+    let px = get(&d, "px");
+    close(z(px, 0, 0), 0.0, 1e-6, 1.0, "Z px");
+    assert!(!px.active);
+}
+
+#[test]
 fn symmetric_matrix_equality_multiplier() {
     // minimize tr(P) + 2·P12 + t s.t. P = C = [2, 1; 1, 3], t ≥ 1 (hand): p* = 5 + 2 + 1.
     // L = tr P + 2P12 + t − ⟨Λ, P − C⟩ − z(t − 1) with Λ symmetric: ∂P11: 1 − Λ11 = 0,
