@@ -26,7 +26,7 @@
 //!
 //! # Sensitivities
 //! With `p*` the optimal objective in the user's sense (σ = +1 for minimize, −1 for
-//! maximize):
+//! maximize) of the problem as solved (strict LMIs with their margins `F ⪰ μD`):
 //! - `sensitivity` = `d p*/dt` for the loosening shift `F(x) ⪰ 0 → F(x) + t·I ⪰ 0`
 //!   (for an equality `M(x) + t·I = 0`): `−σ·tr Z` (for a minimisation `−tr Z ≤ 0`,
 //!   loosening never costs; for a maximisation `+tr Z ≥ 0`);
@@ -51,12 +51,11 @@
 //!   `c_ki / (|fᵢ| + Σⱼ c_ji)` over the constraint's unknowns `i`, with
 //!   `c_ki = Σ_ab |Z_ab·M_i,ab|` constraint `k`'s part of the equation of unknown `i`.
 //!   Both are invariant under scaling a constraint, an unknown or the objective. The
-//!   first fails for a constraint whose terms vanish at the point (`y ≥ 0` at
-//!   `y* = 0`, an equality `D = 0` met at `D = 0`), the second for an unknown that
-//!   only inactive constraints price (their multipliers are the solver's round-off,
-//!   and so are their shares, though not small ones); each covers the other's case
-//!   (an unknown that only round-off prices leaves the point share negligible, and a
-//!   spurious share still needs the eigenvalue test below);
+//!   first is blind to a constraint whose terms vanish at the point (`y ≥ 0` at
+//!   `y* = 0`, an equality `D = 0` met at `D = 0`), which the larger of the two
+//!   covers; the second over-rates an inactive constraint on an unknown that only
+//!   inactive constraints price (their multipliers are all the solver's round-off,
+//!   whose shares need not be small), which the eigenvalue test then rejects;
 //! - `F` at the point has a (near-)zero eigenvalue: `λ_min(D^{-1/2}(F − μD_c)D^{-1/2})
 //!   ≤ ACTIVE_REL·s`, where `μD_c` is the strict margin the solver imposed (0 for a
 //!   non-strict LMI), `D = diag(size(F_aa))` (so the test is invariant under
@@ -65,9 +64,9 @@
 //!   sizes of an entry: its terms at the point (`|c₀| + Σ|cᵢxᵢ|`, the verification's
 //!   measure) or its coefficients (`max(|c₀|, |cᵢ|)`, the strict margin's). The
 //!   second is needed because a bound that binds at zero (`y ≥ 0` at `y* = 0`) has no
-//!   size at the point: its value is its own size there. The coefficient size does
-//!   not see the unknowns' units, which the first condition does (an inactive
-//!   constraint's multiplier is the solver's round-off, a negligible share).
+//!   size at the point (its value is its own size there); it does not see the
+//!   unknowns' units, so alone it would call some slack constraints tight, which the
+//!   dual weight then rejects.
 //!   An equality always has a zero "eigenvalue" (it binds by nature; only its
 //!   multiplier decides).
 //!
@@ -147,7 +146,8 @@ pub struct DualValues {
     /// `Z`'s share of the objective scale (module docs, "Active"), in `[0, 1]`.
     pub dual_weight: Num,
     /// `λ_min` of the normalised slack `D^{-1/2}(F − μD_c)D^{-1/2}` at the point,
-    /// divided by its normalised term size (`0` for an equality).
+    /// divided by its normalised size, the smaller over the two sizes of the module
+    /// docs (at the point, in the coefficients); `0` for an equality.
     pub min_eig_rel: Num,
     /// `d p*/dt` for `F(x) + t·I ⪰ 0` (`= −σ·tr Z`).
     pub sensitivity: Option<Num>,

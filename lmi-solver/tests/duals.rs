@@ -359,3 +359,40 @@ fn tour_sensitivities_match_finite_differences() {
         close(s, fd, 1e-5, 1.0, name); // the derivatives are O(1) here
     }
 }
+
+#[test]
+fn a_lost_equality_multiplier_or_another_problems_dual_is_not_reported() {
+    // The equality spec of `scalar_equality_multiplier` (λ = 1 by hand), with the
+    // rebuilt multiplier of `e` zeroed as a failed rebuild would leave it: the
+    // stationarity of the eliminated unknown (∂x: 1 − λ − z_x = 0 ⇒ residual 1 of
+    // size 1) fails, so `e` has no dual, while the LMIs keep theirs.
+    let p = problem(
+        "var x: scalar;\nvar y: scalar;\nminimize x + 2*y;\nlmi e: x + y == 4;\nlmi px: x >= 0;\nlmi py: y >= 1;\n",
+    );
+    let mut o = solve(&p);
+    assert!(o.verified());
+    let sol = o.solution.as_mut().unwrap();
+    let k = sol
+        .duals
+        .iter()
+        .position(|d| d.name == "e")
+        .expect("rebuilt");
+    sol.duals[k].matrix.data.iter_mut().for_each(|v| *v = 0.0);
+    let d = constraint_duals(&p, &o);
+    assert_eq!(
+        d[0].unavailable.as_ref().unwrap().kind,
+        UnavailableKind::NotRebuilt
+    );
+    close(z(get(&d, "py"), 0, 0), 1.0, 1e-6, 1.0, "Z py");
+    // The same outcome presented as the margin problem's: its multipliers are not
+    // this problem's, so no constraint gets one.
+    let mut o = solve(&p);
+    let chosen = o.strategy.chosen;
+    o.strategy.attempts[chosen].pass = lmi_solver::strategy::Pass::Margin;
+    for r in constraint_duals(&p, &o) {
+        assert_eq!(
+            r.unavailable.as_ref().unwrap().kind,
+            UnavailableKind::OtherProblem
+        );
+    }
+}
