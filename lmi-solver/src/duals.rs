@@ -87,7 +87,9 @@
 //! unknowns), or the constraint was split by the zero-diagonal reduction
 //! ([`crate::reduce`]): the zero block's diagonal multiplier is not determined by the
 //! reduced problem's duals (any large enough value completes `Z`, when one exists),
-//! so no single `Z` of the original constraint can be claimed.
+//! so no single `Z` of the original constraint can be claimed; nor is there a
+//! sensitivity to claim: `F + t·I` has a negative diagonal entry for every `t < 0`,
+//! so `p*(t)` is infinite on one side.
 
 use std::borrow::Cow;
 
@@ -601,7 +603,7 @@ fn dual_matrix(
     {
         return Err(unavailable(
             K::Reduced,
-            "split by the zero-diagonal reduction: the dual of its zero block is not determined by the reduced problem's multipliers",
+            "split by the zero-diagonal reduction: the dual of its zero block is not determined by the reduced problem's multipliers, and F + tI is infeasible for every t < 0 (a zero diagonal entry), so p* has no two-sided derivative",
         ));
     }
     let mine: Vec<&crate::retrieve::ConstraintDual> =
