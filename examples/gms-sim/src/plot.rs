@@ -343,8 +343,8 @@ pub fn clip_band(pts: &[(f64, f64)], lo: f64, hi: f64) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-/// Round tick positions covering `[lo, hi]`: about `target` intervals of a step
-/// 1, 2, 2.5 or 5 × 10ᵏ, each tick computed as an integer times the step. Returns the
+/// Round tick positions covering `[lo, hi]`: the step 1, 2, 2.5 or 5 × 10ᵏ whose number
+/// of intervals is closest to `target`, each tick an integer times the step. Returns the
 /// step and the ticks (empty for an empty or non-finite range).
 pub fn ticks(lo: f64, hi: f64, target: usize) -> (f64, Vec<f64>) {
     if !(lo.is_finite() && hi.is_finite() && hi > lo) || target == 0 {
@@ -352,11 +352,15 @@ pub fn ticks(lo: f64, hi: f64, target: usize) -> (f64, Vec<f64>) {
     }
     let raw = (hi - lo) / target as f64;
     let mag = 10f64.powf((raw.log10() + 1e-9).floor());
-    let step = [1.0, 2.0, 2.5, 5.0, 10.0]
-        .iter()
-        .map(|m| m * mag)
-        .find(|s| *s >= raw * (1.0 - 1e-9))
-        .unwrap_or(10.0 * mag);
+    // The candidate whose number of intervals is closest to the target (the first of
+    // a tie), so that a panel gets between about target/2 and 2 target ticks.
+    let mut step = mag;
+    for m in [0.5, 1.0, 2.0, 2.5, 5.0, 10.0] {
+        let s = m * mag;
+        if ((hi - lo) / s - target as f64).abs() < ((hi - lo) / step - target as f64).abs() {
+            step = s;
+        }
+    }
     let (k0, k1) = ((lo / step).ceil(), (hi / step).floor());
     // A step that underflowed (a subnormal range) or too many ticks: none.
     if !(step.is_finite() && step > 0.0) || (k1 - k0).is_nan() || k1 - k0 >= 1000.0 {
@@ -723,9 +727,13 @@ fn panel<DB: DrawingBackend>(
     if !note.is_empty() {
         y += 8.0;
         let red = font.color(&CLIP_NOTE);
-        side.draw_text("clipped at the edge (triangles):", &red, (6, y as i32))
-            .map_err(plot_err)?;
-        side.draw_text(&note.join(", "), &red, (6, y as i32 + 18))
+        side.draw_text(
+            &format!("clipped: {}", note.join(", ")),
+            &red,
+            (6, y as i32),
+        )
+        .map_err(plot_err)?;
+        side.draw_text("(triangles at the panel edge)", &red, (6, y as i32 + 18))
             .map_err(plot_err)?;
     }
     Ok(())
@@ -757,20 +765,25 @@ mod tests {
 
     #[test]
     fn ticks_are_round_multiples_of_the_step() {
-        // Range 4.4 over 6 intervals: raw step 0.733, the next of 1, 2, 2.5, 5 × 0.1
-        // and 1 × 1 above it is 1.
+        // Range 4.4, target 6: step 0.5 gives 8.8 intervals (2.8 off), 1 gives 4.4
+        // (1.6 off), 2 gives 2.2: step 1.
         let (step, t) = ticks(-1.2, 3.2, 6);
         assert_eq!(step, 1.0);
         assert_eq!(t, vec![-1.0, 0.0, 1.0, 2.0, 3.0]);
-        // 0..10 s over 10 intervals: step 1, 11 ticks.
+        // 0..10 s, target 10: step 1 exactly, 11 ticks.
         let (step, t) = ticks(0.0, 10.0, 10);
         assert_eq!(step, 1.0);
         assert_eq!(t.len(), 11);
-        // -0.33..0.33 over 6: raw 0.11, step 0.2; labels -0.2, 0.0, 0.2.
+        // Range 7.03, target 7 (the sine friction panel): step 1 (7.03 intervals), not
+        // 2 (3.5).
+        assert_eq!(ticks(-3.33, 3.70, 7).0, 1.0);
+        // -0.33..0.33, target 6: step 0.1 (6.6 intervals) over 0.2 (3.3). The ticks
+        // are k × 0.1 (3 × 0.1 = 0.30000000000000004, -0 × 0.1 = -0.0), the labels
+        // clean.
         let (step, t) = ticks(-0.33, 0.33, 6);
-        assert_eq!(step, 0.2);
+        assert_eq!(step, 0.1);
         let labels: Vec<String> = t.iter().map(|v| fmt_tick(*v, step)).collect();
-        assert_eq!(labels, ["-0.2", "0.0", "0.2"]);
+        assert_eq!(labels, ["-0.3", "-0.2", "-0.1", "0.0", "0.1", "0.2", "0.3"]);
         assert!(ticks(1.0, 1.0, 6).1.is_empty());
         assert!(ticks(f64::NAN, 1.0, 6).1.is_empty());
     }
