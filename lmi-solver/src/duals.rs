@@ -38,7 +38,11 @@
 //! Both are first-order: valid where the optimal primal-dual pair is unique and
 //! strict complementarity holds (`Z + F(x*) ≻ 0` for an inequality), so that `p*` is
 //! differentiable in the shift. At a degenerate optimum they are one element of the
-//! subdifferential, not a derivative. Neither exists for a non-square equality.
+//! subdifferential, not a derivative. Neither exists for a non-square equality, nor
+//! for an equality whose shift `M(x) + t·I = 0` leaves the equalities without a
+//! solution for `t ≠ 0` (`p*(t)` is then infinite off `t = 0`, and the part of its
+//! multiplier outside the range of their coefficients is arbitrary, so is `tr Z`);
+//! that is decided exactly ([`RANGE_CHECK_MAX_ROWS`] bounds the work).
 //!
 //! # Active
 //! A constraint is `active` (binding) when both hold, with [`ACTIVE_REL`] as the one
@@ -151,7 +155,8 @@ pub struct DualValues {
     /// divided by its normalised size, the smaller over the two sizes of the module
     /// docs (at the point, in the coefficients); `0` for an equality.
     pub min_eig_rel: Num,
-    /// `d p*/dt` for `F(x) + t·I ⪰ 0` (`= −σ·tr Z`).
+    /// `d p*/dt` for `F(x) + t·I ⪰ 0` (`= −σ·tr Z`); `None` for an equality that is not
+    /// square or whose shift has no solution (module docs).
     pub sensitivity: Option<Num>,
     /// `d p*/dδ` for `lhs ⋈ rhs + δ·I`; `d p*/db` of a scalar bound (`= sign·σ·tr Z`).
     pub rhs_sensitivity: Option<Num>,
@@ -328,10 +333,16 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
                 _ => normalised_min_eig(k, c, outcome, x),
             };
             let active = dual_weight >= ACTIVE_REL && min_eig_rel <= ACTIVE_REL;
-            let square = z.rows == z.cols;
-            let trace = square.then(|| (0..z.rows).map(|i| z.data[i * z.cols + i]).sum::<f64>());
-            let sensitivity = trace.map(|t| -sigma * t);
-            let rhs_sensitivity = trace.map(|t| sign_of(c.relation) * sigma * t);
+            // An equality's trace prices the shift only when the shifted equalities
+            // still have solutions (else p*(t) is infinite for t ≠ 0 and the
+            // multiplier's part outside their range is arbitrary).
+            let square = z.rows == z.cols
+                && (c.relation != Relation::Eq || shift_in_range(problem, k) == Some(true));
+            let trace = (z.rows == z.cols)
+                .then(|| (0..z.rows).map(|i| z.data[i * z.cols + i]).sum::<f64>());
+            let priced = trace.filter(|_| square);
+            let sensitivity = priced.map(|t| -sigma * t);
+            let rhs_sensitivity = priced.map(|t| sign_of(c.relation) * sigma * t);
             ConstraintDualReport {
                 index: k,
                 name: c.name.clone(),
@@ -504,6 +515,88 @@ fn strict_shift(k: usize, c: &Constraint, outcome: &Outcome) -> Vec<f64> {
         .filter(|mg| mg.d.len() == c.matrix.rows)
         .map(|mg| mg.d.iter().map(|d| mg.mu * d).collect())
         .unwrap_or_default()
+}
+
+/// At most this many equality rows (all equalities together) are checked by
+/// [`shift_in_range`]; above it an equality's sensitivities are `None`.
+pub const RANGE_CHECK_MAX_ROWS: usize = 400;
+
+/// Whether the equalities of `problem` stay consistent when equality `k` is shifted
+/// to `M(x) + t·I = 0` for `t ≠ 0`: the shift's entries (1 on the diagonal, 0 off it,
+/// on `k`'s rows; 0 on every other equality's rows) lie in the range of the stacked
+/// equality rows' coefficients. Decided exactly (rational Gaussian elimination on the
+/// binary data, as [`crate::eliminate`] does); `None` when not checked (more than
+/// [`RANGE_CHECK_MAX_ROWS`] rows, a coefficient that is not finite).
+fn shift_in_range(problem: &LmiProblem, k: usize) -> Option<bool> {
+    use num_rational::BigRational;
+    use num_traits::Zero;
+    use std::collections::BTreeMap;
+    let mut rows: Vec<(BTreeMap<usize, BigRational>, BigRational)> = Vec::new();
+    for (ci, c) in problem.constraints.iter().enumerate() {
+        if c.relation != Relation::Eq {
+            continue;
+        }
+        let m = &c.matrix;
+        let mut entries = crate::eliminate::equality_entries(m);
+        if ci == k {
+            // A structurally zero diagonal entry becomes 0 + t = 0: a row too.
+            for i in 0..m.rows.min(m.cols) {
+                if !entries.contains(&(i, i)) {
+                    entries.push((i, i));
+                }
+            }
+        }
+        for (i, j) in entries {
+            let mut row = BTreeMap::new();
+            for &(id, v) in &m.get(i, j).terms {
+                let r = crate::eliminate::rational(v)?;
+                if !r.is_zero() {
+                    row.insert(id, r);
+                }
+            }
+            let rhs = if ci == k && i == j {
+                BigRational::from_integer(1.into())
+            } else {
+                BigRational::zero()
+            };
+            rows.push((row, rhs));
+            if rows.len() > RANGE_CHECK_MAX_ROWS {
+                return None;
+            }
+        }
+    }
+    // Incremental elimination: each pivot row is reduced by the earlier ones and
+    // normalised to coefficient 1 on its pivot unknown.
+    let mut pivots: Vec<(usize, BTreeMap<usize, BigRational>, BigRational)> = Vec::new();
+    for (mut row, mut rhs) in rows {
+        for (var, prow, prhs) in &pivots {
+            let Some(a) = row.get(var).cloned() else {
+                continue;
+            };
+            for (id, v) in prow {
+                let e = row.entry(*id).or_insert_with(BigRational::zero);
+                *e -= &a * v;
+                if e.is_zero() {
+                    row.remove(id);
+                }
+            }
+            rhs -= &a * prhs;
+        }
+        match row.iter().next().map(|(id, v)| (*id, v.clone())) {
+            Some((var, a)) => {
+                for v in row.values_mut() {
+                    *v /= &a;
+                }
+                rhs /= &a;
+                pivots.push((var, row, rhs));
+            }
+            // 0 = rhs: consistent only for rhs = 0 (for every t ≠ 0, as the rhs
+            // scales with t).
+            None if !rhs.is_zero() => return Some(false),
+            None => {}
+        }
+    }
+    Some(true)
 }
 
 /// How the constraints price the unknowns: `c_ki = Σ_ab |Z_k,ab·M_k,i,ab|` (the size of

@@ -192,6 +192,32 @@ fn equality_with_the_objective_in_the_eliminated_constant() {
 }
 
 #[test]
+fn an_equality_that_cannot_be_shifted_has_no_sensitivity() {
+    // minimize x + y s.t. diag(x, 2x) = diag(1, 2), y ≥ 1 (hand): x* = 1, p* = 2.
+    // Stationarity in x: 1 = Λ11 + 2Λ22 — one equation for two multipliers (the rows
+    // x = 1 and 2x = 2 are dependent), so Λ is not unique and neither is tr Λ. The
+    // shift diag(x, 2x) + tI = diag(1, 2) asks x = 1 − t and x = 1 − t/2: no solution
+    // for t ≠ 0, so no sensitivity is reported (the multiplier still is).
+    let (_, _, d) = duals_of(
+        "var x: scalar;\nvar y: scalar;\nminimize x + y;\nlmi e: [x, 0; 0, 2*x] == [1, 0; 0, 2];\nlmi yb: y >= 1;\n",
+    );
+    let e = get(&d, "e");
+    close(z(e, 0, 0) + 2.0 * z(e, 1, 1), 1.0, 1e-6, 1.0, "Λ11 + 2Λ22");
+    assert!(
+        e.sensitivity.is_none() && e.rhs_sensitivity.is_none(),
+        "{e:?}"
+    );
+    assert!(e.trace.is_some());
+    close(
+        get(&d, "yb").rhs_sensitivity.unwrap().0,
+        1.0,
+        1e-6,
+        1.0,
+        "dp*/db yb",
+    );
+}
+
+#[test]
 fn symmetric_matrix_equality_multiplier() {
     // minimize tr(P) + 2·P12 + t s.t. P = C = [2, 1; 1, 3], t ≥ 1 (hand): p* = 5 + 2 + 1.
     // L = tr P + 2P12 + t − ⟨Λ, P − C⟩ − z(t − 1) with Λ symmetric: ∂P11: 1 − Λ11 = 0,
@@ -394,5 +420,66 @@ fn a_lost_equality_multiplier_or_another_problems_dual_is_not_reported() {
             r.unavailable.as_ref().unwrap().kind,
             UnavailableKind::OtherProblem
         );
+    }
+}
+
+#[test]
+fn h2_outfb_sensitivities_match_finite_differences() {
+    // As for the tour, on specs/h2_outfb.lmi (6x6 strict LMIs, the equality `proper`
+    // eliminated before the solve). `proper: K.D(D11, D12, D21) == 0` cannot be
+    // shifted to `== δ·I`: the equality has no solution for δ ≠ 0 (checked by solving
+    // it: no verified point), so its trace prices nothing and no sensitivity is
+    // reported for it, though its multiplier is.
+    //
+    // Accuracy: at the default tolerances (gap 2.8e-9 relative) the reported tr Z of
+    // `lyap` is 20.50913 while the central differences converge to 20.50611 (h = 1e-2
+    // … 3e-4): 1.5e-4 relative, the accuracy of the solver's dual, not of the
+    // formula; with the tolerances at 1e-11 the reported value is 20.50612. Both are
+    // checked, each at its own accuracy.
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/h2_outfb.lmi"
+    ))
+    .unwrap();
+    let tight = format!(
+        "{base}\noption tol_gap_abs = 1e-11;\noption tol_gap_rel = 1e-11;\noption tol_feas = 1e-11;\n"
+    );
+    for (text, h, rel) in [(&base, 1e-3, 1e-3), (&tight, 3e-4, 1e-5)] {
+        let (_, o, d) = duals_of(text);
+        assert!(!o.compiled.elimination.pivots.is_empty(), "eliminated");
+        let with = |from: &str, to: &str, delta: f64| {
+            assert!(text.contains(from), "{from}");
+            text.replace(from, &to.replace("#D#", &format!("{delta:e}")))
+        };
+        let proper = get(&d, "proper");
+        assert!(proper.rhs_sensitivity.is_none() && proper.sensitivity.is_none());
+        assert!(proper.trace.is_some());
+        let shifted = with(
+            "lmi proper: K.D(D11, D12, D21) == 0;",
+            "lmi proper: K.D(D11, D12, D21) == (#D#)*eye(2);",
+            h,
+        );
+        assert!(
+            !solve(&problem(&shifted)).verified(),
+            "the shifted equality has a solution"
+        );
+        let cases = [
+            (
+                "lyap",
+                "lmi lyap: h2_lyap(K.A, K.C(C1, D12)) < 0;",
+                "lmi lyap: h2_lyap(K.A, K.C(C1, D12)) < (#D#)*eye(6);",
+            ),
+            (
+                "gram",
+                "lmi gram: h2_gram(K.X, K.B(B1, D21), Z) > 0;",
+                "lmi gram: h2_gram(K.X, K.B(B1, D21), Z) > (#D#)*eye(6);",
+            ),
+        ];
+        for (name, from, to) in cases {
+            let fd = (optimum(&with(from, to, h)) - optimum(&with(from, to, -h))) / (2.0 * h);
+            let s = get(&d, name).rhs_sensitivity.unwrap().0;
+            eprintln!("{name} (h = {h}): reported dp*/dδ = {s:.9}, central difference = {fd:.9}");
+            close(s, fd, rel, 1.0, name);
+        }
     }
 }
