@@ -44,6 +44,12 @@
 //! multiplier outside the range of their coefficients is arbitrary, so is `tr Z`);
 //! that is decided exactly ([`RANGE_CHECK_MAX_ROWS`] bounds the work).
 //!
+//! They are as accurate as the solver's multipliers, which an interior-point method
+//! delivers less accurately than its objective: on `specs/h2_outfb.lmi` at the
+//! default tolerances (gap 3e-9) `tr Z` of `lyap` is off by 1.5e-4 relative against
+//! finite differences of `p*`, and by 5e-7 with the tolerances at 1e-11
+//! (`tests/duals.rs`).
+//!
 //! # Active
 //! A constraint is `active` (binding) when both hold, with [`ACTIVE_REL`] as the one
 //! relative threshold:
@@ -336,11 +342,11 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
             // An equality's trace prices the shift only when the shifted equalities
             // still have solutions (else p*(t) is infinite for t ≠ 0 and the
             // multiplier's part outside their range is arbitrary).
-            let square = z.rows == z.cols
+            let priceable = z.rows == z.cols
                 && (c.relation != Relation::Eq || shift_in_range(problem, k) == Some(true));
             let trace = (z.rows == z.cols)
                 .then(|| (0..z.rows).map(|i| z.data[i * z.cols + i]).sum::<f64>());
-            let priced = trace.filter(|_| square);
+            let priced = trace.filter(|_| priceable);
             let sensitivity = priced.map(|t| -sigma * t);
             let rhs_sensitivity = priced.map(|t| sign_of(c.relation) * sigma * t);
             ConstraintDualReport {
@@ -364,10 +370,10 @@ pub fn constraint_duals(problem: &LmiProblem, outcome: &Outcome) -> Vec<Constrai
         .collect()
 }
 
-/// Why the dual point is not shown optimal, if so: the strategy's check in the
-/// solver's coordinates ([`crate::verify::check_optimality`]) passed, or else the KKT
-/// conditions hold in the original unknowns ([`kkt_residual`]) within the same
-/// tolerance. The second route covers the optimum whose objective terms all vanish
+/// Why the dual point is not shown optimal, if so (`None`: it is, by the strategy's
+/// check in the solver's coordinates, [`crate::verify::check_optimality`], or else by
+/// the KKT conditions in the original unknowns, [`kkt_residual`], within the same
+/// tolerance). The second route covers the optimum whose objective terms all vanish
 /// in the solver's unknowns (an eliminated equality moved the objective into its
 /// constant), where the first check has no scale to be relative to.
 fn not_optimal(
