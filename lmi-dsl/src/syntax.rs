@@ -334,7 +334,6 @@ fn describe_rule(rule: Rule) -> &'static str {
         star => "`*`",
         kw_vars => "`vars`",
         lmi_opts | lmi_opt => "`(`",
-        range => "an index",
         EOI => "the end of the statement",
         _ => "more input",
     }
@@ -837,21 +836,24 @@ impl Ctx {
     }
 
     fn index_arg(&self, p: Pair<'_, Rule>) -> PResult<IndexArg> {
-        let inner = p.into_inner().next().expect("index arg");
-        if inner.as_rule() == Rule::range {
-            let mut lo = None;
-            let mut hi = None;
-            let mut seen_colon = false;
-            for q in inner.into_inner() {
-                match q.as_rule() {
-                    Rule::colon => seen_colon = true,
-                    _ if !seen_colon => lo = Some(self.expr(q)?),
-                    _ => hi = Some(self.expr(q)?),
-                }
+        // `expr`, `expr :`, `expr : expr`, `:`, `: expr` (see the grammar).
+        let span = self.span(&p);
+        let mut lo = None;
+        let mut hi = None;
+        let mut seen_colon = false;
+        for q in p.into_inner() {
+            match q.as_rule() {
+                Rule::colon => seen_colon = true,
+                _ if !seen_colon => lo = Some(self.expr(q)?),
+                _ => hi = Some(self.expr(q)?),
             }
-            Ok(IndexArg::Range(lo, hi))
-        } else {
-            Ok(IndexArg::At(self.expr(inner)?))
         }
+        if seen_colon {
+            return Ok(IndexArg::Range(lo, hi));
+        }
+        lo.map(IndexArg::At).ok_or_else(|| {
+            Diagnostic::error(codes::INTERNAL, "internal error: an empty index".to_string())
+                .at(span, "")
+        })
     }
 }
