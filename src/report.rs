@@ -59,6 +59,10 @@ pub struct Report {
     /// For a proved infeasibility: an irreducible infeasible subset of the constraints
     /// (`null` when not searched).
     pub conflict: Option<Conflict>,
+    /// Per constraint, in order: its dual matrix in original units, whether it is
+    /// active, and the first-order sensitivity of the optimum to its constant term
+    /// (`lmi_solver::duals`; sign conventions there), or why none is available.
+    pub duals: Vec<lmi_solver::ConstraintDualReport>,
     /// Why the run produced no outcome (status `failed`): the solver failed or
     /// panicked; absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -246,6 +250,7 @@ impl Report {
             closed_loop: has_controllers.then(|| closed_loop(&run.controllers)),
             controller_verified,
             conflict,
+            duals: lmi_solver::constraint_duals(problem, &run.outcome),
             error: None,
         }
         .summarised()
@@ -275,6 +280,7 @@ impl Report {
             closed_loop: None,
             controller_verified: None,
             conflict: None,
+            duals: Vec::new(),
             error: Some(error.to_string()),
         }
         .summarised()
@@ -307,9 +313,39 @@ impl Report {
             verify_s: t.verify_s,
         };
         let mut s = self.solve.render_text(&self.file, self.status, &times);
+        s.push_str(&self.duals_text());
         s.push_str(&self.controllers_text());
         if let Some(c) = &self.conflict {
             s.push_str(&crate::explain::report_text(c));
+        }
+        s
+    }
+
+    /// The duals section of `--verbose`: per constraint, tr Z, active or slack, and
+    /// the sensitivity of the optimum to shifting it (`F + t·I`).
+    fn duals_text(&self) -> String {
+        use lmi_dsl::numfmt::fmt_report;
+        if self.duals.is_empty() {
+            return String::new();
+        }
+        let mut s = String::from(
+            "\nduals (dual matrix Z of each constraint read as F(x) >= 0; d objective / dt for F + t*I, first order):\n",
+        );
+        for d in &self.duals {
+            let line = match (&d.dual, &d.unavailable) {
+                (Some(v), _) => format!(
+                    "{:<16} {:<7} tr Z = {:<14} d objective / dt = {}",
+                    d.name,
+                    if v.active { "active" } else { "slack" },
+                    v.trace.map_or("-".into(), |t| fmt_report(t.0)),
+                    v.sensitivity.map_or("-".into(), |t| fmt_report(t.0))
+                ),
+                (None, Some(u)) => format!("{:<16} unavailable: {}", d.name, u.reason),
+                (None, None) => format!("{:<16} unavailable", d.name),
+            };
+            s.push_str("  ");
+            s.push_str(line.trim_end());
+            s.push('\n');
         }
         s
     }

@@ -226,6 +226,23 @@ impl Summary {
                 );
             }
         }
+        let active: Vec<&str> = r
+            .duals
+            .iter()
+            .filter(|d| d.dual.as_ref().is_some_and(|v| v.active))
+            .map(|d| d.name.as_str())
+            .collect();
+        if r.duals.iter().any(|d| d.dual.is_some()) {
+            let _ = writeln!(
+                out,
+                "active at the optimum: {} (duals and sensitivities: --verbose, --json)",
+                if active.is_empty() {
+                    "none".to_string()
+                } else {
+                    code_list(&active)
+                }
+            );
+        }
         for (name, c) in &r.controller {
             controller_glance(&mut out, name, c);
         }

@@ -105,7 +105,7 @@ use std::borrow::Cow;
 
 use lmi_ir::ir::{Constraint, DenseMatrix, LinExpr, LmiProblem, Relation, Sense};
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::Outcome;
 use crate::conic::Cone;
@@ -127,7 +127,7 @@ pub const ACTIVE_REL: f64 = 1e-5;
 pub const STATIONARITY_REL_TOL: f64 = 1e-6;
 
 /// The dual summary of one original constraint.
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ConstraintDualReport {
     /// Index into the problem's constraints.
     pub index: usize,
@@ -143,11 +143,11 @@ pub struct ConstraintDualReport {
 
 /// The dual matrix of a constraint and what follows from it (module docs: sign
 /// convention, thresholds, validity).
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct DualValues {
     /// `Z`, in the constraint's original coordinates and units (`⪰ 0` for an
     /// inequality).
-    #[serde(serialize_with = "ser_matrix")]
+    #[serde(serialize_with = "ser_matrix", deserialize_with = "de_matrix")]
     #[schemars(with = "MatrixValue")]
     pub z: DenseMatrix,
     /// `tr Z` (`None` for a non-square equality).
@@ -169,7 +169,7 @@ pub struct DualValues {
 }
 
 /// Why a constraint has no dual summary.
-#[derive(Clone, Debug, PartialEq, Serialize, JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Unavailable {
     pub kind: UnavailableKind,
     /// One readable sentence.
@@ -177,7 +177,7 @@ pub struct Unavailable {
 }
 
 /// The kinds of [`Unavailable`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, JsonSchema)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum UnavailableKind {
     /// A feasibility problem.
@@ -198,6 +198,20 @@ pub enum UnavailableKind {
 
 fn ser_matrix<S: serde::Serializer>(m: &DenseMatrix, s: S) -> Result<S::Ok, S::Error> {
     MatrixValue::from_dense(m).serialize(s)
+}
+
+/// The inverse of [`ser_matrix`] (a 1x1 is a number; rows must be of one length;
+/// `null` entries, written for non-finite numbers, read back as NaN).
+fn de_matrix<'de, D: serde::Deserializer<'de>>(d: D) -> Result<DenseMatrix, D::Error> {
+    let (rows, cols, data) = match MatrixValue::deserialize(d)? {
+        MatrixValue::Scalar(x) => (1, 1, vec![x.0]),
+        MatrixValue::Rows(r) => {
+            let cols = r.first().map_or(0, Vec::len);
+            let n = r.len();
+            (n, cols, r.into_iter().flatten().map(|x| x.0).collect())
+        }
+    };
+    DenseMatrix::new(rows, cols, data).map_err(|e| serde::de::Error::custom(format!("{e:?}")))
 }
 
 fn unavailable(kind: UnavailableKind, reason: impl Into<String>) -> Unavailable {
