@@ -11,13 +11,13 @@ pub mod explain;
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod pipeline;
-pub mod progress;
 #[cfg(feature = "plots")]
 pub mod plots;
+pub mod progress;
 pub mod report;
-pub mod summary;
 #[cfg(feature = "simulate")]
 pub mod simulate;
+pub mod summary;
 
 use lmi_dsl::{Compilation, ParamSource};
 

@@ -195,5 +195,9 @@ fn a_failed_run_report_validates() {
     assert_eq!(j["exit_code"], 4);
     assert_eq!(j["error"], "the solver panicked: index out of bounds");
     assert_eq!(j["point_checked"], false);
-    assert!(r.render_text(true).contains("failed"), "{}", r.render_text(true));
+    assert!(
+        r.render_text(true).contains("failed"),
+        "{}",
+        r.render_text(true)
+    );
 }

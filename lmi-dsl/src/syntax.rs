@@ -852,8 +852,11 @@ impl Ctx {
             return Ok(IndexArg::Range(lo, hi));
         }
         lo.map(IndexArg::At).ok_or_else(|| {
-            Diagnostic::error(codes::INTERNAL, "internal error: an empty index".to_string())
-                .at(span, "")
+            Diagnostic::error(
+                codes::INTERNAL,
+                "internal error: an empty index".to_string(),
+            )
+            .at(span, "")
         })
     }
 }
