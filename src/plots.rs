@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use lmi_control::eigen::Region;
-use lmi_control::response::{self, Channel, LoopView, RegionBound};
+use lmi_control::response::{self, Channel, LoopView, Norm, RegionBound};
 use lmi_control::systems;
 use lmi_dsl::{Model, ParamSource, Reinterpreted, SynthValues};
 use lmi_ir::reading::{Frame, Reread};
@@ -96,12 +96,6 @@ pub fn write_plots(
     let Some(problem) = problem else {
         return Ok(written);
     };
-    if problem.synths.is_empty() {
-        eprintln!(
-            "note: --plots: `{name}` has no `synth`: no recovered controller to draw, no files written"
-        );
-        return Ok(written);
-    }
     let Some(x) = run
         .outcome
         .solution
@@ -109,18 +103,13 @@ pub fn write_plots(
         .filter(|_| run.outcome.status().has_primal_point())
         .map(|s| s.x.as_slice())
     else {
-        eprintln!("note: --plots: no solution point, so no controller to draw; no files written");
+        eprintln!(
+            "note: --plots: no solution point, so no controller or system to draw; no files written"
+        );
         return Ok(written);
     };
-    register_font()?;
     let model =
         Model::parse(name, text).with_limit_overrides(crate::pipeline::limit_overrides(options));
-    let spec = AtPoint {
-        model: &model,
-        params,
-        x,
-    };
-    let calls = response::system_reading(problem, x, &spec);
     let dir = Path::new(dir);
     let mut out = |file: String, figure: &Figure| -> Result<(), OutputError> {
         for path in figure.write(dir, &file)? {
@@ -131,6 +120,40 @@ pub fn write_plots(
         }
         Ok(())
     };
+    if problem.synths.is_empty() {
+        let read = |y: &[f64]| model.reinterpret(params, y, &[], Frame::System).constructs;
+        let Some(sys) = response::analysis_system(problem, x, &read) else {
+            eprintln!(
+                "note: --plots: `{name}` has no `synth` and no constraint that reads as a system (a prelude construct on P*A, P*B with a variable P, or A'*P + P*A): no files written"
+            );
+            return Ok(written);
+        };
+        register_font()?;
+        let eigs = systems::eigenvalues(&sys.a).map_err(|e| {
+            OutputError::Failed(format!("--plots: the poles of the system's A: {e}"))
+        })?;
+        let subject = Subject {
+            title: "system".into(),
+            note: "the system".into(),
+            what: "the system",
+            poles: "poles of A",
+        };
+        let title = format!(
+            "system: poles of A ({}, read from `{}` with Lyapunov matrix {}) and the spec's pole regions",
+            eigs.len(),
+            sys.from.join("`, `"),
+            sys.lyapunov
+        );
+        draw_loop(&mut out, "system", &subject, title, &eigs, &sys.view)?;
+        return Ok(written);
+    }
+    register_font()?;
+    let spec = AtPoint {
+        model: &model,
+        params,
+        x,
+    };
+    let calls = response::system_reading(problem, x, &spec);
     for s in &run.controllers.synths {
         let r = match &s.recovered {
             Ok(r) => r,
@@ -143,38 +166,78 @@ pub fn write_plots(
             }
         };
         let view = response::loop_view(&calls, r.closed_loop());
-        let stem = file_stem(&s.name);
-        out(
-            format!("{stem}_poles"),
-            &Figure::Poles {
-                title: format!(
-                    "synth {}: closed-loop poles ({}) and the spec's pole regions",
-                    s.name,
-                    s.eigenvalues.len()
-                ),
-                eigs: s.eigenvalues.clone(),
-                regions: view.regions.clone(),
-            },
+        let subject = Subject {
+            title: format!("synth {}", s.name),
+            note: format!("synth `{}`", s.name),
+            what: "the closed loop",
+            poles: "closed-loop poles",
+        };
+        let title = format!(
+            "synth {}: closed-loop poles ({}) and the spec's pole regions",
+            s.name,
+            s.eigenvalues.len()
+        );
+        draw_loop(
+            &mut out,
+            &file_stem(&s.name),
+            &subject,
+            title,
+            &s.eigenvalues,
+            &view,
         )?;
-        for ch in &view.channels {
-            match sigma_figure(&s.name, ch, &s.eigenvalues) {
-                Ok(f) => out(format!("{stem}_sigma_{}", file_stem(&ch.constraint)), &f)?,
-                Err(e) => eprintln!(
-                    "note: --plots: synth `{}`, `{}`: no singular value plot: {e}",
-                    s.name, ch.constraint
-                ),
-            }
-        }
-        match step_figure(&s.name, &view, &s.eigenvalues) {
-            Ok(Some(f)) => out(format!("{stem}_step"), &f)?,
-            Ok(None) => eprintln!(
-                "note: --plots: synth `{}`: no H-infinity constraint on its loop, so no channel to step (no step plot)",
-                s.name
-            ),
-            Err(e) => eprintln!("note: --plots: synth `{}`: no step plot: {e}", s.name),
-        }
     }
     Ok(written)
+}
+
+/// What a set of figures shows: a synth's closed loop or an analysis spec's system.
+struct Subject {
+    /// In titles: `synth K`, `system`.
+    title: String,
+    /// In notes: synth `K`, the system.
+    note: String,
+    /// `the closed loop`, `the system`.
+    what: &'static str,
+    /// What the pole map's crosses are: `closed-loop poles`, `poles of A`.
+    poles: &'static str,
+}
+
+/// The pole map, one σ plot per channel and the step grid of one loop, named
+/// `<stem>_poles`, `<stem>_sigma_<channel>`, `<stem>_step`.
+fn draw_loop(
+    out: &mut dyn FnMut(String, &Figure) -> Result<(), OutputError>,
+    stem: &str,
+    subject: &Subject,
+    title: String,
+    eigs: &[(f64, f64)],
+    view: &LoopView,
+) -> Result<(), OutputError> {
+    out(
+        format!("{stem}_poles"),
+        &Figure::Poles {
+            title,
+            poles: subject.poles,
+            eigs: eigs.to_vec(),
+            regions: view.regions.clone(),
+        },
+    )?;
+    for ch in &view.channels {
+        match sigma_figure(subject, ch, eigs) {
+            Ok(f) => out(format!("{stem}_sigma_{}", file_stem(&ch.constraint)), &f)?,
+            Err(e) => eprintln!(
+                "note: --plots: {}, `{}`: no singular value plot: {e}",
+                subject.note, ch.constraint
+            ),
+        }
+    }
+    match step_figure(subject, view, eigs) {
+        Ok(Some(f)) => out(format!("{stem}_step"), &f)?,
+        Ok(None) => eprintln!(
+            "note: --plots: {}: no H-infinity or H2 constraint on it, so no input or output (pole map only, no singular value or step plot)",
+            subject.note
+        ),
+        Err(e) => eprintln!("note: --plots: {}: no step plot: {e}", subject.note),
+    }
+    Ok(())
 }
 
 /// A name as a file name: letters, digits, `_`, `-` and `.` kept, anything else `_`.
@@ -266,6 +329,8 @@ const REGION_COLORS: [RGBColor; 5] = [
 enum Figure {
     Poles {
         title: String,
+        /// What the crosses are (`closed-loop poles`, `poles of A`).
+        poles: &'static str,
         eigs: Vec<(f64, f64)>,
         regions: Vec<RegionBound>,
     },
@@ -279,8 +344,11 @@ struct SigmaData {
     /// σᵢ per frequency, largest first.
     sigma: Vec<Vec<f64>>,
     bound: f64,
-    /// (ω, ‖G‖∞) from the Hamiltonian norm computation; ω may be ∞.
+    /// (ω, ‖G‖∞) from the Hamiltonian norm computation; ω may be ∞ (H∞ channels).
     peak: Option<(f64, f64)>,
+    /// For an H2 channel, ‖G‖₂ by the controllability Gramian (the H2 norm check's
+    /// computation), or why it has none; `bound` is then √tr Z.
+    h2: Option<Result<f64, String>>,
 }
 
 /// z_i(t) for a unit step on w_j of one channel.
@@ -319,9 +387,10 @@ impl Figure {
         match self {
             Figure::Poles {
                 title,
+                poles,
                 eigs,
                 regions,
-            } => draw_poles(root, title, eigs, regions),
+            } => draw_poles(root, title, poles, eigs, regions),
             Figure::Sigma(s) => draw_sigma(root, s),
             Figure::Step(s) => draw_step(root, s),
         }
@@ -597,6 +666,7 @@ fn region_shapes(rb: &RegionBound, v: &View) -> (Polyline, Vec<Polyline>, String
 fn draw_poles<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
+    poles: &str,
     eigs: &[(f64, f64)],
     regions: &[RegionBound],
 ) -> Result<(), String> {
@@ -617,11 +687,11 @@ fn draw_poles<DB: DrawingBackend>(
     let all = pole_view(eigs, regions, f64::INFINITY, px);
     let zoom = pole_view(&slow, regions, 3.0, px);
     if all.x.1 - all.x.0 <= 3.0 * (zoom.x.1 - zoom.x.0) {
-        return pole_panel(&root, "closed-loop poles", (&slow, 3.0), eigs, regions);
+        return pole_panel(&root, poles, poles, (&slow, 3.0), eigs, regions);
     }
     let (left, right) = root.split_horizontally(root.dim_in_pixel().0 * 45 / 100);
     let overview = "all poles and regions (linear scale)";
-    pole_panel(&left, overview, (eigs, f64::INFINITY), eigs, regions)?;
+    pole_panel(&left, overview, poles, (eigs, f64::INFINITY), eigs, regions)?;
     let caption = match limit {
         Some(lim) => format!(
             "zoom on the {} slow pole{} (|s| ≤ {}); faster ones marked at the edge",
@@ -631,7 +701,7 @@ fn draw_poles<DB: DrawingBackend>(
         ),
         None => "zoom on the poles".to_string(),
     };
-    pole_panel(&right, &caption, (&slow, 3.0), eigs, regions)
+    pole_panel(&right, &caption, poles, (&slow, 3.0), eigs, regions)
 }
 
 /// The plotting area of a pole panel of `dim` pixels (margins and label areas taken
@@ -656,6 +726,7 @@ const CAPTION: u32 = 27;
 fn pole_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     caption: &str,
+    poles: &str,
     fit: (&[(f64, f64)], f64),
     all: &[(f64, f64)],
     regions: &[RegionBound],
@@ -740,7 +811,7 @@ fn pole_panel<DB: DrawingBackend>(
                 .map(|&p| Cross::new(p, 7, black.stroke_width(2))),
         )
         .map_err(e)?
-        .label(format!("closed-loop poles ({} in view)", inside.len()))
+        .label(format!("{poles} ({} in view)", inside.len()))
         .legend(move |(x, y)| Cross::new((x + 10, y), 6, black.stroke_width(2)));
     // Off-scale poles: at the window's edge on the way from its centre, with their value.
     let (cx, cy) = (0.5 * (v.x.0 + v.x.1), 0.5 * (v.y.0 + v.y.1));
@@ -815,20 +886,30 @@ fn db(x: f64) -> f64 {
 }
 
 fn sigma_figure(
-    synth: &str,
+    subject: &Subject,
     ch: &Channel,
     eigs: &[(f64, f64)],
 ) -> Result<Figure, lmi_control::matrix::NumError> {
-    let peak = systems::hinf_norm(&ch.a, &ch.b, &ch.c, &ch.d)
+    let hinf = systems::hinf_norm(&ch.a, &ch.b, &ch.c, &ch.d)
         .ok()
         .map(|h| (h.peak_frequency, h.value));
-    let extra: Vec<f64> = peak.iter().map(|p| p.0).collect();
+    // The peak frequency is a grid point either way; it is marked for H∞ only.
+    let extra: Vec<f64> = hinf.iter().map(|p| p.0).collect();
     let omega = response::frequency_grid(eigs, &extra);
     let sigma = response::singular_values_response(ch, &omega)?;
+    let (peak, h2) = match ch.norm {
+        Norm::Hinf => (hinf, None),
+        Norm::H2 => (
+            None,
+            Some(systems::h2_norm(&ch.a, &ch.b, &ch.c).map_err(|e| e.to_string())),
+        ),
+    };
     Ok(Figure::Sigma(SigmaData {
         title: format!(
-            "synth {synth}, `{}`: singular values of the closed loop w → z ({} input{}, {} output{})",
+            "{}, `{}`: singular values of {} w → z ({} input{}, {} output{})",
+            subject.title,
             ch.constraint,
+            subject.what,
             ch.b.cols,
             if ch.b.cols == 1 { "" } else { "s" },
             ch.c.rows,
@@ -838,6 +919,7 @@ fn sigma_figure(
         sigma,
         bound: ch.bound,
         peak,
+        h2,
     }))
 }
 
@@ -854,7 +936,7 @@ fn draw_sigma<DB: DrawingBackend>(
         .iter()
         .filter_map(|v| v.first().copied().and_then(finite_db))
         .fold(f64::NEG_INFINITY, f64::max);
-    if let Some(b) = finite_db(s.bound) {
+    if let Some(b) = finite_db(s.bound).filter(|_| s.h2.is_none()) {
         top = top.max(b);
     }
     if !top.is_finite() {
@@ -928,7 +1010,23 @@ fn draw_sigma<DB: DrawingBackend>(
             chart.draw_series(LineSeries::new(r, style)).map_err(e)?;
         }
     }
-    if let Some(b) = finite_db(s.bound) {
+    if let Some(h2) = &s.h2 {
+        // No line: ‖G‖₂ is an integral over all ω, not a level of the curve.
+        let label = match h2 {
+            Ok(v) => format!("‖G‖₂ = {} (bound √tr Z = {})", short(*v), short(s.bound)),
+            Err(why) => format!(
+                "‖G‖₂ not computed ({why}); bound √tr Z = {}",
+                short(s.bound)
+            ),
+        };
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                Vec::<(f64, f64)>::new(),
+                RGBColor(0, 0, 0),
+            )))
+            .map_err(e)?
+            .label(label);
+    } else if let Some(b) = finite_db(s.bound) {
         let red = RGBColor(200, 30, 30);
         chart
             .draw_series(DashedLineSeries::new(
@@ -996,7 +1094,7 @@ const MAX_STEP_ROWS: usize = 8;
 const MAX_STEP_COLS: usize = 6;
 
 fn step_figure(
-    synth: &str,
+    subject: &Subject,
     view: &LoopView,
     eigs: &[(f64, f64)],
 ) -> Result<Option<Figure>, lmi_control::matrix::NumError> {
@@ -1045,12 +1143,15 @@ fn step_figure(
     }
     if left_out > 0 {
         eprintln!(
-            "note: --plots: synth `{synth}`: {left_out} step panels beyond {MAX_STEP_ROWS} rows (outputs) and {MAX_STEP_COLS} columns (inputs) left out"
+            "note: --plots: {}: {left_out} step panels beyond {MAX_STEP_ROWS} rows (outputs) and {MAX_STEP_COLS} columns (inputs) left out",
+            subject.note
         );
     }
     Ok(Some(Figure::Step(StepData {
         title: format!(
-            "synth {synth}: closed-loop unit step responses (exact discretisation, {} steps of {} s)",
+            "{}: unit step responses of {} (exact discretisation, {} steps of {} s)",
+            subject.title,
+            subject.what,
             response::STEPS,
             short(t_end / response::STEPS as f64)
         ),

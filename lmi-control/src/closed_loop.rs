@@ -124,42 +124,18 @@ pub(crate) fn construct_checks(
         }
         Construct::H2Lyap => {
             let what = "closed-loop H2 norm";
-            let (Some(a), Some(c)) = (arg(&call.args, 0), arg(&call.args, 1)) else {
+            let Some(a) = arg(&call.args, 0).filter(|_| arg(&call.args, 1).is_some()) else {
                 return vec![Check::unchecked(name, what, NO_ARGS)];
             };
-            // The gram that bounds this output: the one whose B has A's rows.
-            let fits: Vec<_> = grams
-                .iter()
-                .filter(|g| arg(&g.args, 1).is_some_and(|b| b.rows == a.rows))
-                .collect();
-            let g = match fits.as_slice() {
-                [g] => *g,
-                [] => {
-                    return vec![Check::unchecked(
-                        name,
-                        what,
-                        "unchecked: no `h2_gram` constraint of matching size to pair with",
-                    )];
-                }
-                _ => {
-                    let names: Vec<&str> = fits.iter().map(|g| g.constraint.as_str()).collect();
-                    return vec![Check::unchecked(
-                        name,
-                        what,
-                        format!(
-                            "unchecked: {} `h2_gram` constraints could pair with it ({}); which one bounds this output is ambiguous",
-                            fits.len(),
-                            names.join(", ")
-                        ),
-                    )];
-                }
+            let g = match h2_gram_for(&a, grams) {
+                Ok(g) => g,
+                Err(why) => return vec![Check::unchecked(name, what, why)],
             };
             paired.push(g.constraint.clone());
-            let both = format!("{}+{}", name, g.constraint);
-            let (Some(b), Some(z)) = (arg(&g.args, 1), arg(&g.args, 2)) else {
+            let both = h2_name(call, g);
+            let Some((a, b, c, trz)) = h2_system(call, g) else {
                 return vec![Check::unchecked(&both, what, NO_ARGS)];
             };
-            let trz: f64 = (0..z.rows.min(z.cols)).map(|i| z.get(i, i)).sum();
             match systems::h2_norm(&a, &b, &c) {
                 Ok(h2) => Check::pass(
                     &both,
@@ -181,4 +157,49 @@ pub(crate) fn construct_checks(
         ),
     };
     vec![check]
+}
+
+/// The `h2_gram` call that bounds the output of an `h2_lyap` call whose state matrix is
+/// `a`: the one whose B has A's rows, which must be unique; else why there is none (the
+/// `unchecked` reason of the H2 check). Shared by the H2 norm check and the H2
+/// channels of `response::loop_view`, so both pair alike.
+pub(crate) fn h2_gram_for<'a>(
+    a: &Matrix,
+    grams: &[&'a ConstructCall],
+) -> Result<&'a ConstructCall, String> {
+    let fits: Vec<&'a ConstructCall> = grams
+        .iter()
+        .copied()
+        .filter(|g| arg(&g.args, 1).is_some_and(|b| b.rows == a.rows))
+        .collect();
+    match fits.as_slice() {
+        [g] => Ok(g),
+        [] => Err("unchecked: no `h2_gram` constraint of matching size to pair with".into()),
+        _ => {
+            let names: Vec<&str> = fits.iter().map(|g| g.constraint.as_str()).collect();
+            Err(format!(
+                "unchecked: {} `h2_gram` constraints could pair with it ({}); which one bounds this output is ambiguous",
+                fits.len(),
+                names.join(", ")
+            ))
+        }
+    }
+}
+
+/// The name of an H2 channel: `lyap+gram`, the two constraints' names.
+pub(crate) fn h2_name(lyap: &ConstructCall, gram: &ConstructCall) -> String {
+    format!("{}+{}", lyap.constraint, gram.constraint)
+}
+
+/// The system (A, B, C) of a paired `h2_lyap(PA, C)` and `h2_gram(X, PB, Z)` (D = 0)
+/// and tr Z, whose square root bounds ‖G‖₂; `None` when an argument has no meaning
+/// on the closed loop.
+pub(crate) fn h2_system(
+    lyap: &ConstructCall,
+    gram: &ConstructCall,
+) -> Option<(Matrix, Matrix, Matrix, f64)> {
+    let (a, c) = (arg(&lyap.args, 0)?, arg(&lyap.args, 1)?);
+    let (b, z) = (arg(&gram.args, 1)?, arg(&gram.args, 2)?);
+    let trz: f64 = (0..z.rows.min(z.cols)).map(|i| z.get(i, i)).sum();
+    Some((a, b, c, trz))
 }

@@ -15,23 +15,36 @@ use faer::linalg::solvers::Solve;
 use lmi_ir::ir::{Construct, LmiProblem};
 use lmi_ir::reading::{ConstructCall, Frame, Reread, SynthValues};
 
+use crate::closed_loop;
 use crate::eigen::Region;
 use crate::matrix::{Matrix, NumError, from_faer, require_finite, require_square, to_faer};
 use crate::recover::recover;
 use crate::systems;
 
+/// Which norm of a [`Channel`] its constraint bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Norm {
+    /// ‖G‖∞ (`hinf`, `hinf2`).
+    Hinf,
+    /// ‖G‖₂ (an `h2_lyap` paired with its `h2_gram`; D = 0).
+    H2,
+}
+
 /// One performance channel of a closed loop: an H∞ constraint's system from w to z
-/// (in [`Frame::System`], the closed loop itself) and its bound γ on ‖G‖∞.
+/// (in [`Frame::System`], the closed loop itself) and its bound γ on ‖G‖∞, or an H2
+/// pair's system and its bound √tr Z on ‖G‖₂.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Channel {
-    /// The constraint's name.
+    /// The constraint's name; for H2, `lyap+gram` (the name of the H2 norm check).
     pub constraint: String,
     pub a: Matrix,
     pub b: Matrix,
     pub c: Matrix,
     pub d: Matrix,
-    /// The bound on ‖G‖∞ (`g` of `hinf`, `sqrt(g2)` of `hinf2`).
+    /// The bound on the norm (`g` of `hinf`, `sqrt(g2)` of `hinf2`, `sqrt(tr Z)` of
+    /// `h2_gram`).
     pub bound: f64,
+    pub norm: Norm,
 }
 
 /// One pole region of a closed loop, with the constraint that asks for it.
@@ -68,6 +81,287 @@ pub fn system_reading(p: &LmiProblem, x: &[f64], spec: &dyn Reread) -> Vec<Const
     spec.reread(&values, Frame::System).constructs
 }
 
+/// The system of an analysis-only spec (no `synth`): its state matrix A, read from
+/// the constraints, and the regions and channels of the construct calls on it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SystemView {
+    pub a: Matrix,
+    /// The variable that plays the Lyapunov matrix P.
+    pub lyapunov: String,
+    /// The constraints A was read from.
+    pub from: Vec<String>,
+    pub view: LoopView,
+}
+
+/// At most this many variable declarations are tried as the Lyapunov matrix of an
+/// analysis spec (each costs two re-readings of the spec).
+pub const MAX_LYAPUNOV_CANDIDATES: usize = 16;
+
+/// What a construct argument is as a function of the Lyapunov matrix P.
+#[derive(Clone, Copy, PartialEq)]
+enum Role {
+    /// `X`: P itself.
+    Lyap,
+    /// `PA`, `PB`: P times a constant (the system matrix).
+    Times,
+    /// `C`, `D`, the bounds: independent of P.
+    Free,
+}
+
+fn roles(kind: Construct) -> Option<&'static [Role]> {
+    use Role::*;
+    match kind {
+        Construct::Disk | Construct::Strip => Some(&[Lyap, Times, Free, Free]),
+        Construct::HalfPlane | Construct::Sector => Some(&[Lyap, Times, Free]),
+        Construct::Hinf | Construct::Hinf2 => Some(&[Times, Times, Free, Free, Free]),
+        Construct::H2Lyap => Some(&[Times, Free]),
+        Construct::H2Gram => Some(&[Lyap, Times, Free]),
+        Construct::Kyp => None,
+    }
+}
+
+/// `a` and `b` agree to 1e-9 of `scale` (and of 1).
+fn close(a: &Matrix, b: &Matrix, scale: f64) -> bool {
+    a.shape() == b.shape()
+        && a.sub(b)
+            .is_ok_and(|d| d.max_abs() <= 1e-9 * scale.max(a.max_abs()).max(1.0))
+}
+
+/// The square symmetric declarations (sym, diag, scalar) that may be a Lyapunov
+/// matrix, in declaration order.
+fn lyapunov_candidates(p: &LmiProblem) -> impl Iterator<Item = &lmi_ir::ir::VarDecl> {
+    use lmi_ir::ir::VarKind;
+    p.decls
+        .iter()
+        .filter(|d| {
+            d.rows == d.cols
+                && d.rows > 0
+                && matches!(d.kind, VarKind::Sym | VarKind::Diag | VarKind::Scalar)
+                && d.first + d.count <= p.num_vars()
+        })
+        .take(MAX_LYAPUNOV_CANDIDATES)
+}
+
+/// `x` with the declaration `d` set to the symmetric matrix `m` (shape checked by the
+/// caller).
+fn with_value(x: &[f64], d: &lmi_ir::ir::VarDecl, m: &Matrix) -> Vec<f64> {
+    let mut y = x.to_vec();
+    for i in 0..d.rows {
+        for j in i..d.cols {
+            if let Some(id) = d.id_of(i, j).filter(|&id| id < y.len()) {
+                y[id] = m.get(i, j);
+            }
+        }
+    }
+    y
+}
+
+/// The value of the declaration `d` at `x`.
+fn value_of(x: &[f64], d: &lmi_ir::ir::VarDecl) -> Matrix {
+    let mut m = Matrix::zeros(d.rows, d.cols);
+    for i in 0..d.rows {
+        for j in 0..d.cols {
+            if let Some(&v) = d.id_of(i, j).and_then(|id| x.get(id)) {
+                m.set(i, j, v);
+            }
+        }
+    }
+    m
+}
+
+/// The calls of `at_i` (the spec read with P = I) whose arguments are what the
+/// prelude's argument names say as functions of P, checked on three readings: P = I
+/// (`at_i`), P = 0 (`at_0`) and P at the solution (`at_x`, value `p`). `X` must read
+/// I, 0 and P; `PA` must read M, 0 and P·M; the others must not change. A product in
+/// the other order (`A'*P`) fails the third reading unless P and A commute.
+fn calls_on_p(
+    at_x: &[ConstructCall],
+    at_i: &[ConstructCall],
+    at_0: &[ConstructCall],
+    p: &Matrix,
+) -> Vec<ConstructCall> {
+    if at_x.len() != at_i.len() || at_x.len() != at_0.len() {
+        return Vec::new();
+    }
+    let pscale = p.max_abs();
+    let mut out = Vec::new();
+    for ((cx, ci), c0) in at_x.iter().zip(at_i).zip(at_0) {
+        let same = |c: &ConstructCall| c.constraint == cx.constraint && c.kind == cx.kind;
+        let Some(roles) = roles(cx.kind).filter(|r| {
+            same(ci) && same(c0) && [cx, ci, c0].iter().all(|c| c.args.len() == r.len())
+        }) else {
+            continue;
+        };
+        let mut uses_p = false;
+        let ok = roles.iter().enumerate().all(|(k, role)| {
+            let (Some(x), Some(i), Some(z)) = (arg(cx, k), arg(ci, k), arg(c0, k)) else {
+                return false;
+            };
+            match role {
+                Role::Free => close(x, i, 0.0) && close(x, z, 0.0),
+                Role::Lyap => {
+                    close(i, &Matrix::eye(p.rows), 1.0) && z.max_abs() == 0.0 && close(x, p, pscale)
+                }
+                Role::Times => {
+                    uses_p |= i.max_abs() > 0.0;
+                    i.rows == p.rows
+                        && z.max_abs() == 0.0
+                        && p.matmul(i)
+                            .is_ok_and(|pm| close(x, &pm, pscale * i.max_abs()))
+                }
+            }
+        });
+        if ok && uses_p {
+            out.push(ci.clone());
+        }
+    }
+    out
+}
+
+/// The state matrix of a call read with P = I (`PA` of a region, `hinf`, `h2_lyap`).
+fn state_matrix(call: &ConstructCall) -> Option<&Matrix> {
+    match call.kind {
+        Construct::Disk | Construct::Strip | Construct::HalfPlane | Construct::Sector => {
+            arg(call, 1)
+        }
+        Construct::Hinf | Construct::Hinf2 | Construct::H2Lyap => arg(call, 0),
+        Construct::H2Gram | Construct::Kyp => None,
+    }
+    .filter(|a| a.is_square() && a.is_finite())
+}
+
+/// A if the part of the constraint `c` that is linear in the declaration `d` is the
+/// Lyapunov operator P ↦ A'P + PA written as `A'*P + P*A ≤ …` (for `≥`, of −A): the
+/// operator is read off its values on the basis matrices of P (row k of A from the
+/// image of E_kk: A_kj for j ≠ k, 2·A_kk on the diagonal), then checked on every
+/// basis matrix. A multiple of the identity is refused: `P > 0` is P ↦ P, the
+/// operator of A = −I/2, and is a sign condition on P, not a system.
+fn lyapunov_operator(c: &lmi_ir::ir::Constraint, d: &lmi_ir::ir::VarDecl) -> Option<Matrix> {
+    use lmi_ir::ir::{ConstraintOrigin, Relation};
+    let n = d.rows;
+    let sign = match c.relation {
+        Relation::Nsd => 1.0,
+        Relation::Psd => -1.0,
+        Relation::Eq => return None,
+    };
+    if c.origin != ConstraintOrigin::User || c.matrix.rows != n || c.matrix.cols != n {
+        return None;
+    }
+    // The image of the basis matrix of the unknown `id`.
+    let image = |id: usize| -> Matrix {
+        let mut m = Matrix::zeros(n, n);
+        for i in 0..n {
+            for j in 0..n {
+                let e = c.matrix.get(i, j);
+                if let Some(&(_, v)) = e.terms.iter().find(|t| t.0 == id) {
+                    m.set(i, j, sign * v);
+                }
+            }
+        }
+        m
+    };
+    let mut a = Matrix::zeros(n, n);
+    for k in 0..n {
+        let l = image(d.id_of(k, k)?);
+        for j in 0..n {
+            a.set(
+                k,
+                j,
+                if j == k {
+                    0.5 * l.get(k, k)
+                } else {
+                    l.get(k, j)
+                },
+            );
+        }
+    }
+    let scale = a.max_abs();
+    if !(scale > 0.0 && a.is_finite()) || close(&a, &Matrix::eye(n).scale(a.get(0, 0)), 0.0) {
+        return None;
+    }
+    for i in 0..n {
+        for j in i..n {
+            let Some(id) = d.id_of(i, j) else { continue };
+            let mut e = Matrix::zeros(n, n);
+            e.set(i, j, 1.0);
+            e.set(j, i, 1.0);
+            let want = a
+                .transpose()
+                .matmul(&e)
+                .ok()?
+                .add(&e.matmul(&a).ok()?)
+                .ok()?;
+            if !close(&image(id), &want, scale) {
+                return None;
+            }
+        }
+    }
+    Some(a)
+}
+
+/// The system of an analysis-only spec at its solution `x`. `read(y)` is the spec's
+/// construct calls re-read at the point `y` ([`Frame::System`], no synth). First the
+/// construct calls: a variable P of the spec is the Lyapunov matrix of the calls whose
+/// arguments read as the prelude names them (`X` = P, `PA` = P·A, `PB` = P·B, the
+/// rest free of P; checked on three readings, P = I, 0 and its value), and the
+/// reading with P = I gives A, B, C, D; the variable with the most such calls wins
+/// (the first on a tie), and A is the first call's. Else a plain Lyapunov inequality
+/// `A'*P + P*A ≤ …` gives A alone (no channel). `None` when neither is there.
+pub fn analysis_system(
+    p: &LmiProblem,
+    x: &[f64],
+    read: &dyn Fn(&[f64]) -> Vec<ConstructCall>,
+) -> Option<SystemView> {
+    if x.len() != p.num_vars() || !x.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let at_x = read(x);
+    let mut best: Option<(&lmi_ir::ir::VarDecl, Vec<ConstructCall>)> = None;
+    if at_x.iter().any(|c| roles(c.kind).is_some()) {
+        for d in lyapunov_candidates(p) {
+            let n = d.rows;
+            let at_i = read(&with_value(x, d, &Matrix::eye(n)));
+            let at_0 = read(&with_value(x, d, &Matrix::zeros(n, n)));
+            let on = calls_on_p(&at_x, &at_i, &at_0, &value_of(x, d));
+            if on.iter().any(|c| state_matrix(c).is_some())
+                && best.as_ref().is_none_or(|b| on.len() > b.1.len())
+            {
+                best = Some((d, on));
+            }
+        }
+    }
+    if let Some((d, calls)) = best
+        && let Some(a) = calls.iter().find_map(state_matrix).cloned()
+    {
+        let view = loop_view(&calls, &a);
+        let mut from: Vec<String> = calls
+            .iter()
+            .filter(|c| state_matrix(c).is_some_and(|m| same_loop(m, &a)))
+            .map(|c| c.constraint.clone())
+            .collect();
+        from.dedup();
+        return Some(SystemView {
+            a,
+            lyapunov: d.name.clone(),
+            from,
+            view,
+        });
+    }
+    for c in &p.constraints {
+        for d in lyapunov_candidates(p) {
+            if let Some(a) = lyapunov_operator(c, d) {
+                return Some(SystemView {
+                    a,
+                    lyapunov: d.name.clone(),
+                    from: vec![c.name.clone()],
+                    view: LoopView::default(),
+                });
+            }
+        }
+    }
+    None
+}
+
 fn arg(call: &ConstructCall, k: usize) -> Option<&Matrix> {
     call.args.get(k).and_then(|a| a.as_ref())
 }
@@ -83,11 +377,17 @@ fn same_loop(m: &Matrix, closed_loop: &Matrix) -> bool {
             .is_ok_and(|d| d.max_abs() <= 1e-6 * closed_loop.max_abs().max(1.0))
 }
 
-/// The regions and H∞ channels among `calls` (a [`system_reading`]) whose state
-/// matrix is `closed_loop` (one synth's loop; a spec with several synths has calls on
-/// each). Calls with an argument that has no closed-loop meaning are left out.
+/// The regions and the H∞ and H2 channels among `calls` (a [`system_reading`]) whose
+/// state matrix is `closed_loop` (one synth's loop; a spec with several synths has
+/// calls on each). An `h2_lyap` pairs with its `h2_gram` as the H2 norm check pairs
+/// them (`closed_loop::h2_gram_for`). Calls with an argument that has no closed-loop
+/// meaning, and an `h2_lyap` without a unique partner, are left out.
 pub fn loop_view(calls: &[ConstructCall], closed_loop: &Matrix) -> LoopView {
     let mut view = LoopView::default();
+    let grams: Vec<&ConstructCall> = calls
+        .iter()
+        .filter(|c| c.kind == Construct::H2Gram)
+        .collect();
     for call in calls {
         let on_loop = |k| arg(call, k).is_some_and(|m| same_loop(m, closed_loop));
         let region = match call.kind {
@@ -107,6 +407,12 @@ pub fn loop_view(calls: &[ConstructCall], closed_loop: &Matrix) -> LoopView {
                     constraint: call.constraint.clone(),
                     region,
                 });
+            }
+            continue;
+        }
+        if call.kind == Construct::H2Lyap && on_loop(0) {
+            if let Some(ch) = h2_channel(call, &grams) {
+                view.channels.push(ch);
             }
             continue;
         }
@@ -144,9 +450,30 @@ pub fn loop_view(calls: &[ConstructCall], closed_loop: &Matrix) -> LoopView {
             c: c.clone(),
             d,
             bound,
+            norm: Norm::Hinf,
         });
     }
     view
+}
+
+/// The H2 channel of an `h2_lyap` call and its unique `h2_gram` (D = 0).
+fn h2_channel(lyap: &ConstructCall, grams: &[&ConstructCall]) -> Option<Channel> {
+    let a = arg(lyap, 0)?;
+    let gram = closed_loop::h2_gram_for(a, grams).ok()?;
+    let (a, b, c, trz) = closed_loop::h2_system(lyap, gram)?;
+    if b.rows != a.rows || c.cols != a.rows || !(a.is_square()) {
+        return None;
+    }
+    let d = Matrix::zeros(c.rows, b.cols);
+    Some(Channel {
+        constraint: closed_loop::h2_name(lyap, gram),
+        a,
+        b,
+        c,
+        d,
+        bound: trz.max(0.0).sqrt(),
+        norm: Norm::H2,
+    })
 }
 
 /// Points per decade of [`frequency_grid`].
@@ -383,6 +710,7 @@ mod tests {
             c,
             d,
             bound: 1.0,
+            norm: Norm::Hinf,
         }
     }
 
@@ -618,6 +946,106 @@ mod tests {
         assert_eq!(w.regions.len(), 1);
         assert_eq!(w.regions[0].region, Region::HalfPlane { alpha: 3.0 });
         assert!(w.channels.is_empty());
+    }
+
+    /// An `h2_lyap(A, C)` pairs with the one `h2_gram(I, B, Z)` whose B has A's rows,
+    /// as the H2 norm check pairs them: the channel is named `lyap+gram`, D = 0 of
+    /// shape C.rows × B.cols, bound √tr Z = √(4 + 5) = 3 (by hand). With a second gram
+    /// of the same size the pairing is ambiguous and the channel is left out (the
+    /// check says `unchecked`).
+    #[test]
+    fn h2_channels_pair_as_the_h2_check_does() {
+        let a = m(&[&[-1.0, 1.0], &[0.0, -2.0]]);
+        let (b, c) = (m(&[&[0.0, 1.0], &[1.0, 0.0]]), m(&[&[1.0, 0.0]]));
+        let z = m(&[&[4.0, 0.5], &[0.5, 5.0]]);
+        let lyap = call(
+            "l",
+            Construct::H2Lyap,
+            vec![Some(a.clone()), Some(c.clone())],
+        );
+        let gram = |n: &str| {
+            call(
+                n,
+                Construct::H2Gram,
+                vec![Some(Matrix::eye(2)), Some(b.clone()), Some(z.clone())],
+            )
+        };
+        let v = loop_view(&[lyap.clone(), gram("g")], &a);
+        assert_eq!(
+            v.channels,
+            vec![Channel {
+                constraint: "l+g".into(),
+                a: a.clone(),
+                b: b.clone(),
+                c: c.clone(),
+                d: Matrix::zeros(1, 2),
+                bound: 3.0,
+                norm: Norm::H2,
+            }]
+        );
+        assert!(v.regions.is_empty());
+        let w = loop_view(&[lyap, gram("g"), gram("h")], &a);
+        assert!(w.channels.is_empty());
+    }
+
+    /// The three readings of a construct call in an analysis spec, P = I, P = 0 and P
+    /// at its value P₀ = [2, 1; 1, 3]: `hinf(P*A, P*B, C, D, g)` reads PA = A, 0,
+    /// P₀A and is kept (with the P = I reading: A itself); `hinf(A'*P, ..)` reads A',
+    /// 0, A'P₀ ≠ P₀A' (A, P₀ do not commute) and is refused; so is a call whose
+    /// "free" argument changes with P, and a region whose X is not P.
+    #[test]
+    fn analysis_calls_are_kept_only_when_their_arguments_are_p_times_a_constant() {
+        let a = m(&[&[0.0, 1.0], &[-1.0, -0.5]]);
+        let (b, c) = (m(&[&[0.0], &[1.0]]), m(&[&[1.0, 0.0]]));
+        let p0 = m(&[&[2.0, 1.0], &[1.0, 3.0]]);
+        let z2 = Matrix::zeros(2, 2);
+        let hinf = |pa: Matrix, pb: Matrix, g: f64| {
+            call(
+                "brl",
+                Construct::Hinf,
+                vec![
+                    Some(pa),
+                    Some(pb),
+                    Some(c.clone()),
+                    Some(Matrix::scalar(0.0)),
+                    Some(Matrix::scalar(g)),
+                ],
+            )
+        };
+        let pm = |p: &Matrix, x: &Matrix| p.matmul(x).unwrap();
+        let at_x = [hinf(pm(&p0, &a), pm(&p0, &b), 2.0)];
+        let at_i = [hinf(a.clone(), b.clone(), 2.0)];
+        let at_0 = [hinf(z2.clone(), Matrix::zeros(2, 1), 2.0)];
+        let kept = calls_on_p(&at_x, &at_i, &at_0, &p0);
+        assert_eq!(kept.len(), 1);
+        assert_eq!(state_matrix(&kept[0]), Some(&a));
+        let at = a.transpose();
+        let wrong = [hinf(pm(&at, &p0), pm(&p0, &b), 2.0)];
+        let wrong_i = [hinf(at.clone(), b.clone(), 2.0)];
+        assert!(calls_on_p(&wrong, &wrong_i, &at_0, &p0).is_empty());
+        let moving = [hinf(a.clone(), b.clone(), 3.0)];
+        assert!(calls_on_p(&at_x, &moving, &at_0, &p0).is_empty());
+        let region = |x: Matrix, pa: Matrix| {
+            call(
+                "r",
+                Construct::HalfPlane,
+                vec![Some(x), Some(pa), Some(Matrix::scalar(0.1))],
+            )
+        };
+        let good = calls_on_p(
+            &[region(p0.clone(), pm(&p0, &a))],
+            &[region(Matrix::eye(2), a.clone())],
+            &[region(z2.clone(), z2.clone())],
+            &p0,
+        );
+        assert_eq!(good.len(), 1);
+        let bad = calls_on_p(
+            &[region(Matrix::eye(2), pm(&p0, &a))],
+            &[region(Matrix::eye(2), a.clone())],
+            &[region(Matrix::eye(2), z2.clone())],
+            &p0,
+        );
+        assert!(bad.is_empty());
     }
 
     /// The horizon: the slowest decaying pole sets it; a pole on the axis falls back to
