@@ -200,14 +200,7 @@ pub fn write_atomic(path: &str, contents: &str) -> Result<(), OutputError> {
             )));
         }
     }
-    let dir = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = p
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let (dir, name) = dir_and_name(&p);
     let (tmp, mut f) = exclusive_temp(&dir, &name, "").map_err(fail)?;
     let result = (|| {
         f.write_all(contents.as_bytes())?;
@@ -278,14 +271,7 @@ impl ReservedOutput {
                 dest.display()
             )));
         }
-        let dir = match p.parent() {
-            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-            _ => std::path::PathBuf::from("."),
-        };
-        let name = p
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
+        let (dir, name) = dir_and_name(&p);
         let ext = p
             .extension()
             .map(|e| format!(".{}", e.to_string_lossy()))
@@ -341,6 +327,20 @@ fn follow_symlinks(path: &std::path::Path) -> std::io::Result<std::path::PathBuf
         }
     }
     Err(std::io::Error::other("too many levels of symbolic links"))
+}
+
+/// The directory of `p` (`.` for a bare name) and its file name: where a temporary
+/// file for `p` goes, and what it is named after.
+fn dir_and_name(p: &std::path::Path) -> (std::path::PathBuf, String) {
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = p
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (dir, name)
 }
 
 /// The temporary files of writes in progress, removed by [`remove_pending_outputs`]

@@ -203,16 +203,22 @@ impl Summary {
         let mut out = String::new();
         let _ = writeln!(out, "{}: {}", r.file, self.verdict.as_str());
         let _ = writeln!(out, "  {}", self.reason);
+        // The values of a point that did not verify are shown as such.
+        let at = if self.verdict == VerdictWord::NotVerified {
+            " (at the unverified point)"
+        } else {
+            ""
+        };
         if let Some(o) = &r.solve.objective_check {
             let sense = match o.sense {
                 lmi_dsl::ir::Sense::Minimize => "minimize",
                 lmi_dsl::ir::Sense::Maximize => "maximize",
             };
-            let _ = writeln!(out, "objective: {sense} {}", fmt_short(o.value.0));
+            let _ = writeln!(out, "objective{at}: {sense} {}", fmt_short(o.value.0));
         }
         let vars = &r.solve.variables;
         if !vars.is_empty() {
-            let _ = writeln!(out, "variables:");
+            let _ = writeln!(out, "variables{at}:");
             const SHOWN: usize = 8;
             for (name, m) in vars.iter().take(SHOWN) {
                 let _ = writeln!(out, "  {}", glance(name, m));
@@ -232,7 +238,18 @@ impl Summary {
             .filter(|d| d.dual.as_ref().is_some_and(|v| v.active))
             .map(|d| d.name.as_str())
             .collect();
-        if r.duals.iter().any(|d| d.dual.is_some()) {
+        let centred = r
+            .solve
+            .strategy
+            .centring
+            .as_ref()
+            .is_some_and(|c| c.adopted);
+        if centred {
+            let _ = writeln!(
+                out,
+                "centred design: the point was moved into the interior, within the `centre` tolerance of the optimum, so no constraint binds at it (duals of the optimum: --verbose, --json)"
+            );
+        } else if r.duals.iter().any(|d| d.dual.is_some()) {
             let _ = writeln!(
                 out,
                 "active at the optimum: {} (duals and sensitivities: --verbose, --json)",

@@ -579,7 +579,7 @@ pub fn likely_cause(outcome: &Outcome) -> Option<String> {
     if near_margin {
         why.push("every violation is smaller than the strict margin: the problem looks feasible without margin but not with it (near-infeasibility); try a smaller `margin`, or find the boundary with `lmi bisect`".to_string());
     } else if all_stalled {
-        why.push("no solver attempt converged to its tolerances (see the solver strategy below): the problem is near-infeasible or numerically hard at this data".to_string());
+        why.push("no solver attempt converged to its tolerances (see the solver's attempts): the problem is near-infeasible or numerically hard at this data".to_string());
     }
     if badly_scaled {
         why.push(format!(
