@@ -1,14 +1,21 @@
-//! `lmi solve --plots DIR`: pictures of every recovered controller, PNG and SVG, the
-//! same bytes for the same input (no timestamps; plotters' output is deterministic).
+//! `lmi solve --plots DIR`: pictures of every recovered controller, and of the system
+//! of an analysis-only spec, PNG and SVG, the same bytes for the same input (no
+//! timestamps; plotters' output is deterministic).
 //!
 //! Per synth whose controller was recovered: `<synth>_poles` (the closed-loop
 //! eigenvalues with the spec's pole regions; when one pole is far faster than the
 //! rest, a second panel zooms on the slow ones and marks the others at its edge with
-//! their value), `<synth>_sigma_<constraint>` per H∞ constraint (σᵢ(G(jω)) in dB over
-//! a log frequency axis, the bound γ and the peak the Hamiltonian norm found) and
-//! `<synth>_step` (the step responses of every channel, exact discretisation). The
-//! numbers come from `lmi_control::response` (regions and channels read from the spec
-//! re-read in the closed-loop frame, as the checks read it); this module only draws.
+//! their value), `<synth>_sigma_<channel>` per H∞ constraint (σᵢ(G(jω)) in dB over a
+//! log frequency axis, the bound γ and the peak the Hamiltonian norm found) and per
+//! H2 pair, named as its check `<h2_lyap>+<h2_gram>` (σᵢ, with ‖G‖₂ and its bound
+//! √tr Z in the legend and no line: ‖G‖₂ is no level of the curve), and
+//! `<synth>_step` (the step responses of every channel, exact discretisation). A spec
+//! without a synth gets the same figures of its system as `system_*` when its
+//! constraints read as one (`lmi_control::response::analysis_system`: constructs on
+//! `P*A`, `P*B`, or a Lyapunov inequality `A'*P + P*A`, which gives a pole map only).
+//! The numbers come from `lmi_control::response` (regions and channels read from the
+//! spec re-read in the closed-loop frame, as the checks read it); this module only
+//! draws.
 //!
 //! Text is drawn with `ab_glyph` and the vendored DejaVu Sans of gms-sim
 //! (examples/gms-sim/assets/DejaVuSans.ttf, Bitstream Vera license), so no system
@@ -1219,6 +1226,91 @@ fn draw_step<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The system an analysis spec is read as (`response::analysis_system` through
+    /// the spec re-read at moved points), or `None`.
+    fn system_of(text: &str) -> Option<response::SystemView> {
+        let run = crate::pipeline::solve_text("t.lmi", text, &[], &[]).ok()?;
+        let problem = run.compilation.problem.as_ref()?;
+        let x = &run.outcome.solution.as_ref()?.x;
+        let model = Model::parse("t.lmi", text);
+        let read = |y: &[f64]| model.reinterpret(&[], y, &[], Frame::System).constructs;
+        response::analysis_system(problem, x, &read)
+    }
+
+    fn spec(rel: &str) -> String {
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)).unwrap()
+    }
+
+    fn near(a: &lmi_ir::matrix::Matrix, rows: &[&[f64]], tol: f64) -> bool {
+        let b = lmi_ir::matrix::Matrix::from_rows(rows).unwrap();
+        a.shape() == b.shape() && a.sub(&b).unwrap().max_abs() <= tol
+    }
+
+    /// specs/first.lmi, `hinf(P*A, P*B, C, 0, g)` with the params A = [0, 1; -1, -0.5],
+    /// B = [0; 1], C = [1, 0]: the reading with P = I gives them back, D = 0 (the
+    /// scalar 0 as the 1x1 block), the bound is the optimal g = 1/(2ζ√(1 − ζ²)) =
+    /// 2.065591 (ζ = 0.25, by hand, up to the solver's tolerance), and the poles are
+    /// the roots of s² + 0.5 s + 1: −0.25 ± j√(1 − 0.0625) = −0.25 ± 0.968246j.
+    #[test]
+    fn first_lmi_is_read_as_its_system() {
+        let sys = system_of(&spec("specs/first.lmi")).expect("a system");
+        assert_eq!(
+            (sys.lyapunov.as_str(), sys.from.clone()),
+            ("P", vec!["brl".to_string()])
+        );
+        assert!(
+            near(&sys.a, &[&[0.0, 1.0], &[-1.0, -0.5]], 1e-12),
+            "{:?}",
+            sys.a
+        );
+        assert!(sys.view.regions.is_empty());
+        let [ch] = sys.view.channels.as_slice() else {
+            panic!("{:?}", sys.view.channels)
+        };
+        assert_eq!((ch.constraint.as_str(), ch.norm), ("brl", Norm::Hinf));
+        assert!(near(&ch.b, &[&[0.0], &[1.0]], 1e-12));
+        assert!(near(&ch.c, &[&[1.0, 0.0]], 0.0));
+        assert!(near(&ch.d, &[&[0.0]], 0.0));
+        assert!((ch.bound - 2.065591).abs() < 1e-4, "{}", ch.bound);
+        let mut eigs = systems::eigenvalues(&sys.a).unwrap();
+        eigs.sort_by(|p, q| p.1.total_cmp(&q.1));
+        let w = (1.0f64 - 0.0625).sqrt();
+        for (e, want) in eigs.iter().zip([(-0.25, -w), (-0.25, w)]) {
+            assert!(
+                (e.0 - want.0).abs() < 1e-12 && (e.1 - want.1).abs() < 1e-12,
+                "{eigs:?}"
+            );
+        }
+    }
+
+    /// specs/lyapunov_2x2.lmi, `A'*P + P*A <= -I` with A = diag(−1, −2): A is read
+    /// off the Lyapunov operator (no construct, no channel); `pos: P >= 0` (P ↦ P,
+    /// the operator of −I/2) is not taken for a system. The same spec with `>=` and
+    /// the sign flipped reads the same A. With `hinf(A'*P, ..)` (the same LMI, since
+    /// He(A'P) = He(PA)) the arguments are not P times a constant (A'P₀ ≠ P₀A'), and
+    /// `P > 0` alone is no system: nothing is read.
+    #[test]
+    fn lyapunov_inequalities_and_wrong_orders() {
+        let sys = system_of(&spec("specs/lyapunov_2x2.lmi")).expect("a system");
+        assert!(
+            near(&sys.a, &[&[-1.0, 0.0], &[0.0, -2.0]], 1e-12),
+            "{:?}",
+            sys.a
+        );
+        assert_eq!(sys.from, ["lyap"]);
+        assert_eq!(sys.view, LoopView::default());
+        let flipped = "param A = [-1, 0; 0, -2];\nvar P: sym(2);\nminimize tr(P);\nlmi lyap: -A'*P - P*A >= I;\nlmi pos: P >= 0;\n";
+        let sys = system_of(flipped).expect("a system");
+        assert!(
+            near(&sys.a, &[&[-1.0, 0.0], &[0.0, -2.0]], 1e-12),
+            "{:?}",
+            sys.a
+        );
+        let transposed = spec("specs/first.lmi").replace("hinf(P*A,", "hinf(A'*P,");
+        assert!(transposed.contains("hinf(A'*P,"));
+        assert_eq!(system_of(&transposed), None);
+    }
 
     #[test]
     fn labels_are_short() {

@@ -1,6 +1,7 @@
 //! response: what the pictures of a recovered controller show, computed in original
-//! coordinates — the closed loop's pole regions and performance channels (from the
-//! spec re-read in [`Frame::System`], as the construct checks read it), the singular
+//! coordinates — the closed loop's pole regions and performance channels, H∞ and H2
+//! (from the spec re-read in [`Frame::System`], as the construct checks read it), the
+//! system of an analysis-only spec ([`analysis_system`]), the singular
 //! values σᵢ(G(jω)) of a channel over a log frequency grid, and step responses by
 //! exact discretisation (the matrix exponential, Padé 13 with scaling and squaring,
 //! Higham 2005), which stays exact for a stiff loop (one pole 10⁶ times faster than
