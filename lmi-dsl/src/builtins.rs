@@ -78,6 +78,24 @@ pub const FUNCTIONS: &[Builtin] = &[
         doc: "`tan(C)`: elementwise tangent of a constant (radians)",
     },
     Builtin {
+        name: "asin",
+        min_args: 1,
+        max_args: 1,
+        doc: "`asin(C)`: elementwise inverse sine of a constant in [-1, 1] (radians)",
+    },
+    Builtin {
+        name: "acos",
+        min_args: 1,
+        max_args: 1,
+        doc: "`acos(C)`: elementwise inverse cosine of a constant in [-1, 1] (radians; `sector(X, PA, acos(zeta))` for a damping ratio zeta)",
+    },
+    Builtin {
+        name: "atan",
+        min_args: 1,
+        max_args: 1,
+        doc: "`atan(C)`: elementwise inverse tangent of a constant (radians)",
+    },
+    Builtin {
         name: "tr",
         min_args: 1,
         max_args: 1,

@@ -449,8 +449,46 @@ fn syntax_error(
         d = d.with_help("end the statement with `;`");
     } else if found == "`**`" {
         d = d.with_help("write powers as `^`");
+    } else if let Some(h) = matlab_habit(&piece[pos.min(piece.len())..]) {
+        d = d.with_help(h);
+    } else if piece.trim_start().starts_with("lmi")
+        && expected.contains(&"`:`")
+        && !at_end
+        && lmi_without_name(piece)
+    {
+        d = d.with_help("an LMI needs a name before its `:`: `lmi NAME: LHS > RHS;` (the name is what reports and conflicts show)");
     }
     d
+}
+
+/// A hint for MATLAB notation at the start of `rest` (where the parse stopped).
+fn matlab_habit(rest: &str) -> Option<&'static str> {
+    if rest.starts_with(".'") {
+        Some(
+            "`.'` is MATLAB's transpose without conjugation; every matrix here is real, so write `'`",
+        )
+    } else if rest.starts_with(".*") || rest.starts_with("./") || rest.starts_with(".^") {
+        Some(
+            "there are no elementwise operators: `*` is the matrix product, and a scalar times a matrix is `c*M`",
+        )
+    } else if rest.starts_with('%') {
+        Some("comments are `// …` or `/* … */` (`%` is MATLAB's)")
+    } else {
+        None
+    }
+}
+
+/// `lmi` followed by something that is not `NAME` then `:` or `(`: e.g. `lmi P > 0;`,
+/// where `P` was taken for the name.
+fn lmi_without_name(piece: &str) -> bool {
+    let after = piece.trim_start().trim_start_matches("lmi").trim_start();
+    let name_len = after
+        .chars()
+        .take_while(|c| c.is_alphanumeric() || *c == '_')
+        .map(char::len_utf8)
+        .sum::<usize>();
+    let next = after[name_len..].trim_start();
+    !(next.starts_with(':') || next.starts_with('('))
 }
 
 struct Ctx {

@@ -41,7 +41,7 @@ impl<'a> Elab<'a> {
                     Value::Const(Mat::from_fn(n, m, |_, _| fill))
                 }
             }
-            "sqrt" | "exp" | "log" | "abs" | "sin" | "cos" | "tan" => {
+            "sqrt" | "exp" | "log" | "abs" | "sin" | "cos" | "tan" | "asin" | "acos" | "atan" => {
                 let Some(m) =
                     self.want_const(&vals[0], args[0].span, &format!("the argument of `{name}`"))
                 else {
@@ -54,6 +54,9 @@ impl<'a> Elab<'a> {
                     "abs" => f64::abs,
                     "sin" => f64::sin,
                     "cos" => f64::cos,
+                    "asin" => f64::asin,
+                    "acos" => f64::acos,
+                    "atan" => f64::atan,
                     _ => f64::tan,
                 };
                 let r = m.map(g);
