@@ -101,3 +101,27 @@ fn centring_returns_a_well_conditioned_design() {
     assert!(run.controllers.verified(), "controller checks failed");
     assert_eq!(run.exit_code(), 0);
 }
+
+/// `specs/h2_statefb.lmi`: H2 state feedback in X-form. By hand (the spec's header):
+/// the Riccati equation −2X − X² + 1 = 0 gives X = √2 − 1, the optimal gain
+/// K = −B2ᵀX = 1 − √2 and ‖G‖₂² = B1ᵀXB1 = √2 − 1, the least tr(Z).
+#[test]
+fn h2_state_feedback_in_x_form_reaches_the_riccati_optimum() {
+    let run = solve("specs/h2_statefb.lmi", &[], &[]);
+    assert_eq!(run.exit_code(), 0);
+    let exact = std::f64::consts::SQRT_2 - 1.0;
+    let opt = common::objective(&run);
+    assert!(
+        (opt - exact).abs() <= 1e-6 * exact,
+        "tr Z = {opt}, exact {exact}"
+    );
+    let k = match &run.controllers.synths[0].recovered {
+        Ok(lmi::controller::Recovered::StateFeedback { k, .. }) => k.get(0, 0),
+        other => panic!("{other:?}"),
+    };
+    assert!(
+        (k + exact).abs() <= 1e-3 * exact,
+        "K = {k}, exact {}",
+        -exact
+    );
+}
