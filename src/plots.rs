@@ -1289,7 +1289,8 @@ mod tests {
     /// the operator of −I/2) is not taken for a system. The same spec with `>=` and
     /// the sign flipped reads the same A. With `hinf(A'*P, ..)` (the same LMI, since
     /// He(A'P) = He(PA)) the arguments are not P times a constant (A'P₀ ≠ P₀A'), and
-    /// `P > 0` alone is no system: nothing is read.
+    /// `P > 0` alone is no system: nothing is read; nor from an inequality with a term
+    /// in a second variable.
     #[test]
     fn lyapunov_inequalities_and_wrong_orders() {
         let sys = system_of(&spec("specs/lyapunov_2x2.lmi")).expect("a system");
@@ -1310,6 +1311,9 @@ mod tests {
         let transposed = spec("specs/first.lmi").replace("hinf(P*A,", "hinf(A'*P,");
         assert!(transposed.contains("hinf(A'*P,"));
         assert_eq!(system_of(&transposed), None);
+        // specs/tour.lmi: `He(A*Y + B*W) + 2*alpha*Y < 0` has a term in W = KY, so the
+        // matrix of its Y terms (A + αI, transposed) is no system: nothing is read.
+        assert_eq!(system_of(&spec("specs/tour.lmi")), None);
     }
 
     #[test]

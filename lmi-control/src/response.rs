@@ -94,8 +94,9 @@ pub struct SystemView {
     pub view: LoopView,
 }
 
-/// At most this many variable declarations are tried as the Lyapunov matrix of an
-/// analysis spec (each costs two re-readings of the spec).
+/// At most this many variable declarations (of a size that fits a construct call) are
+/// tried as the Lyapunov matrix of an analysis spec's construct calls (each costs two
+/// re-readings of the spec).
 pub const MAX_LYAPUNOV_CANDIDATES: usize = 16;
 
 /// What a construct argument is as a function of the Lyapunov matrix P.
@@ -132,15 +133,12 @@ fn close(a: &Matrix, b: &Matrix, scale: f64) -> bool {
 /// matrix, in declaration order.
 fn lyapunov_candidates(p: &LmiProblem) -> impl Iterator<Item = &lmi_ir::ir::VarDecl> {
     use lmi_ir::ir::VarKind;
-    p.decls
-        .iter()
-        .filter(|d| {
-            d.rows == d.cols
-                && d.rows > 0
-                && matches!(d.kind, VarKind::Sym | VarKind::Diag | VarKind::Scalar)
-                && d.first + d.count <= p.num_vars()
-        })
-        .take(MAX_LYAPUNOV_CANDIDATES)
+    p.decls.iter().filter(|d| {
+        d.rows == d.cols
+            && d.rows > 0
+            && matches!(d.kind, VarKind::Sym | VarKind::Diag | VarKind::Scalar)
+            && d.first + d.count <= p.num_vars()
+    })
 }
 
 /// `x` with the declaration `d` set to the symmetric matrix `m` (shape checked by the
@@ -231,8 +229,10 @@ fn state_matrix(call: &ConstructCall) -> Option<&Matrix> {
     .filter(|a| a.is_square() && a.is_finite())
 }
 
-/// A if the part of the constraint `c` that is linear in the declaration `d` is the
-/// Lyapunov operator P ↦ A'P + PA written as `A'*P + P*A ≤ …` (for `≥`, of −A): the
+/// A if the constraint `c` is affine in the declaration `d` alone and its linear part
+/// is the Lyapunov operator P ↦ A'P + PA, written as `A'*P + P*A ≤ …` (for `≥`, of
+/// −A; the dual form `A*Y + Y*A'` reads A', with the same poles; a decay term
+/// `2*alpha*P` reads A + αI, the matrix the constraint proves stable): the
 /// operator is read off its values on the basis matrices of P (row k of A from the
 /// image of E_kk: A_kj for j ≠ k, 2·A_kk on the diagonal), then checked on every
 /// basis matrix. A multiple of the identity is refused: `P > 0` is P ↦ P, the
@@ -246,6 +246,16 @@ fn lyapunov_operator(c: &lmi_ir::ir::Constraint, d: &lmi_ir::ir::VarDecl) -> Opt
         Relation::Eq => return None,
     };
     if c.origin != ConstraintOrigin::User || c.matrix.rows != n || c.matrix.cols != n {
+        return None;
+    }
+    // P alone: a term in another variable (`He(A*Y + B*W)`, W = KY) makes the matrix
+    // of P's terms no system of the spec's.
+    let own = d.first..d.first + d.count;
+    if c.matrix
+        .entries
+        .iter()
+        .any(|e| e.terms.iter().any(|t| !own.contains(&t.0)))
+    {
         return None;
     }
     // The image of the basis matrix of the unknown `id`.
@@ -318,8 +328,22 @@ pub fn analysis_system(
     }
     let at_x = read(x);
     let mut best: Option<(&lmi_ir::ir::VarDecl, Vec<ConstructCall>)> = None;
-    if at_x.iter().any(|c| roles(c.kind).is_some()) {
-        for d in lyapunov_candidates(p) {
+    // The sizes a Lyapunov matrix can have: the rows of the `X` and `PA` arguments.
+    let sizes: Vec<usize> = at_x
+        .iter()
+        .filter_map(|c| Some((c, roles(c.kind)?)))
+        .flat_map(|(c, r)| {
+            r.iter()
+                .enumerate()
+                .filter(|(_, role)| **role != Role::Free)
+                .filter_map(|(k, _)| arg(c, k).map(|m| m.rows))
+        })
+        .collect();
+    if !sizes.is_empty() {
+        for d in lyapunov_candidates(p)
+            .filter(|d| sizes.contains(&d.rows))
+            .take(MAX_LYAPUNOV_CANDIDATES)
+        {
             let n = d.rows;
             let at_i = read(&with_value(x, d, &Matrix::eye(n)));
             let at_0 = read(&with_value(x, d, &Matrix::zeros(n, n)));
