@@ -328,3 +328,51 @@ fn an_h2_channel_gets_its_sigma_plot() {
     let _ = std::fs::remove_dir_all(&d);
     let _ = std::fs::remove_file(&json);
 }
+
+/// An analysis spec with an H2 pair and a disk on the given G(s) = 1/(s+1) + 1/(s+3)
+/// (A = diag(−1, −3), B = [1; 1], C = [1, 1]). By hand: the controllability Gramian
+/// is W_ij = b_i b_j / −(λ_i + λ_j) = [1/2, 1/4; 1/4, 1/6], ‖G‖₂² = C W C' = 1/2 +
+/// 1/6 + 2/4 = 7/6, ‖G‖₂ = 1.0801 (legend: 1.08); the poles −1, −3 lie in the disk
+/// |s + 2| < 1.5 (drawn).
+#[test]
+fn an_analysis_spec_with_an_h2_pair_and_a_region() {
+    let d = fresh_dir("h2-analysis");
+    let spec = fresh_dir("h2-analysis-spec");
+    std::fs::create_dir_all(&spec).unwrap();
+    let file = spec.join("h2.lmi");
+    std::fs::write(
+        &file,
+        "param A = [-1, 0; 0, -3];\nparam B = [1; 1];\nparam C = [1, 1];\nvar P: sym(2);\nvar Z: sym(1);\nminimize tr(Z);\nlmi l: h2_lyap(P*A, C) < 0;\nlmi g: h2_gram(P, P*B, Z) > 0;\nlmi d: disk(P, P*A, -2, 1.5) < 0;\n",
+    )
+    .unwrap();
+    let (code, _, err) = lmi(&[
+        "solve",
+        file.to_str().unwrap(),
+        "--plots",
+        d.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let written = files(&d);
+    let names: Vec<&str> = written.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "system_poles.png",
+            "system_poles.svg",
+            "system_sigma_l_g.png",
+            "system_sigma_l_g.svg",
+            "system_step.png",
+            "system_step.svg"
+        ]
+    );
+    // The legend's 4 significant digits of the hand value, trailing zeros dropped.
+    let hand = format!("{:.3}", (7.0f64 / 6.0).sqrt());
+    let legend = format!("‖G‖₂ = {} (bound √tr Z = ", hand.trim_end_matches('0'));
+    assert_eq!(legend, "‖G‖₂ = 1.08 (bound √tr Z = ");
+    assert!(svg_text(&written, "system_sigma_l_g.svg").contains(&legend));
+    let poles = svg_text(&written, "system_poles.svg");
+    assert!(poles.contains("d: |s + 2| &lt; 1.5") || poles.contains("d: |s + 2| < 1.5"));
+    let _ = std::fs::remove_dir_all(&d);
+    let _ = std::fs::remove_dir_all(&spec);
+}
