@@ -20,10 +20,10 @@ pub use lmi_control::check::{
 };
 
 /// The spec re-read at fixed params and point (what the checks ask of the language).
-struct AtPoint<'a> {
-    model: &'a Model,
-    params: &'a [ParamSource],
-    x: &'a [f64],
+pub(crate) struct AtPoint<'a> {
+    pub(crate) model: &'a Model,
+    pub(crate) params: &'a [ParamSource],
+    pub(crate) x: &'a [f64],
 }
 
 impl Reread for AtPoint<'_> {

@@ -28,8 +28,8 @@ use std::sync::Once;
 use lmi_control::eigen::Region;
 use lmi_control::response::{self, Channel, LoopView, Norm, RegionBound};
 use lmi_control::systems;
-use lmi_dsl::{Model, ParamSource, Reinterpreted, SynthValues};
-use lmi_ir::reading::{Frame, Reread};
+use lmi_dsl::{Model, ParamSource};
+use lmi_ir::reading::Frame;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -70,19 +70,6 @@ pub fn check_dir(dir: &str) -> Result<(), OutputError> {
     }
     std::fs::create_dir_all(p)
         .map_err(|e| OutputError::Failed(format!("--plots `{dir}`: cannot create it: {e}")))
-}
-
-/// The spec re-read at the run's params and point.
-struct AtPoint<'a> {
-    model: &'a Model,
-    params: &'a [ParamSource],
-    x: &'a [f64],
-}
-
-impl Reread for AtPoint<'_> {
-    fn reread(&self, synths: &[SynthValues], frame: Frame) -> Reinterpreted {
-        self.model.reinterpret(self.params, self.x, synths, frame)
-    }
 }
 
 /// Draws the figures of every recovered controller of `run` into `dir`; one stderr
@@ -155,7 +142,7 @@ pub fn write_plots(
         return Ok(written);
     }
     register_font()?;
-    let spec = AtPoint {
+    let spec = crate::controller::AtPoint {
         model: &model,
         params,
         x,
