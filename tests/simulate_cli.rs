@@ -3,21 +3,10 @@
 //! nothing is written; `--help` says what the command needs.
 #![cfg(feature = "simulate")]
 
-use std::path::PathBuf;
+mod common;
+use common::lmi;
 
-/// Runs the `lmi` binary from the repository root: (exit code, stdout, stderr).
-fn lmi(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_lmi"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run lmi");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use std::path::PathBuf;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("lmi-simulate-test-{}", std::process::id()));
