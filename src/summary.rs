@@ -286,11 +286,7 @@ fn constraint_counts(r: &Report) -> String {
             Some(ConstraintVerdict::HoldsWithinTol) => {
                 // A strict LMI whose margin holds within tolerance but which is proved
                 // definite without the margin is a proved strict inequality.
-                let definite = c
-                    .proof
-                    .as_deref()
-                    .is_some_and(|p| p.contains("without the margin: exact proved"));
-                if definite {
+                if c.definite_without_margin {
                     proved += 1;
                 } else {
                     within.push(c.name.as_str());

@@ -21,8 +21,8 @@ const FORMATS: &[(&str, u64)] = &[
     // iterations; Status documented from lmi-ir; `error` of a run without an outcome.
     ("lmi-report/3", 0x3e01813e8f922a86),
     // The verdict first: `summary` (verdict words, reason, next steps); `duals` per
-    // constraint. (0x411403df762edd52, the summary alone, never landed.)
-    ("lmi-report/4", 0x6b9496e1194203ad),
+    // constraint; `definite_without_margin` typed. (Earlier drafts of /4 never landed.)
+    ("lmi-report/4", 0x1613c1b8ab3b5e5c),
     ("lmi-bisect/1", 0xb56feed48c0f5e92),
 ];
 

@@ -196,6 +196,9 @@ pub struct ConstraintReport {
     pub tol: Option<f64>,
     /// The rigorous check: method and outcome, e.g. "exact proved positive definite".
     pub proof: Option<String>,
+    /// A strict LMI whose margin was not proved, but which is proved positive
+    /// definite exactly without it (the strict inequality as written holds).
+    pub definite_without_margin: bool,
 }
 
 /// The recomputation of the objective at the point.
@@ -613,6 +616,16 @@ fn constraint_report(
         margin: None,
         tol: None,
         proof: chk.and_then(|x| x.proof.as_ref()).map(|p| p.text()),
+        definite_without_margin: chk.and_then(|x| x.proof.as_ref()).is_some_and(|p| {
+            matches!(
+                p,
+                crate::verify::Proof::Lmi {
+                    definite: Some(d),
+                    ..
+                } if d.method == crate::proof::ProofMethod::Exact
+                    && d.outcome == crate::proof::ProofOutcome::Proved { definite: true }
+            )
+        }),
     };
     match chk.map(|x| &x.evidence) {
         Some(Evidence::Lmi {
